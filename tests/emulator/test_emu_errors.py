@@ -71,6 +71,7 @@ def test_bad_state_is_not_half_updated() -> None:
         ({"encoding": "gamma"}, r"encoding: must be one of"),
         ({"min_substeps": 50, "max_substeps": 10}, r"min_substeps/max_substeps"),
         ({"shot_noise_bright_fraction": 1.5}, r"shot_noise_bright_fraction: must be in \[0, 1\]"),
+        ({"log_floor": 1e-9}, r"log_floor: must be >= 2\*\*-24"),
     ],
 )
 def test_bad_parameters(changes: dict, match: str) -> None:

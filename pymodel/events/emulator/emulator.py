@@ -58,7 +58,8 @@ class DvsEmulator:
             np.float32
         )
         leak_hz = np.maximum(p.leak_rate_hz * (1.0 + p.leak_jitter * gen.standard_normal(n)), 0.0)
-        self.leak = leak_hz * self.thr_on * 1e-6  # reference drift [ln units / us]
+        # reference drift [ln units / us]; float32 like the thresholds (less to read per pixel and frame)
+        self.leak = (leak_hz * self.thr_on * 1e-6).astype(np.float32)
         self._leak_phase = gen.random(n)  # desynchronises leak events (v2e does the same)
         self._rng = np.array([gen.integers(0, 2**63, dtype=np.uint64)], dtype=np.uint64)
         self._decoder = FrameDecoder(self.width, self.height, p.encoding, p.log_floor)
@@ -72,8 +73,16 @@ class DvsEmulator:
         self._buf_pix = np.empty(self._buf_t.size, np.int32)
         self._buf_p = np.empty(self._buf_t.size, np.uint8)
         self.counters = np.zeros(kernel.N_COUNTERS, np.int64)
+        self._flags = np.zeros(n, np.uint8)
+        self._noise_due = np.zeros(n, np.uint8)
+        self._heap_t = np.empty(0, np.float64)  # shot-noise candidate heap (built when noise is on)
+        self._heap_p = np.empty(0, np.int32)
+        self._heap_n = 0
+        self._due = np.empty(0, np.int32)
+        self._nX = np.zeros(n, np.float32)
+        self._nL1 = np.zeros(n, np.float64)
+        self._nL = np.zeros(n, np.float64)
         self._active = np.empty(n, np.int32)
-        self._eps = np.zeros(n, np.float32)
         self.t_prev: int | None = None
         self.t_origin = 0  # time origin of the leak drift and noise clocks (first frame time)
         self.frames = 0
@@ -94,13 +103,12 @@ class DvsEmulator:
                 where,
                 f"frame times must increase strictly: {t_us} after {self.t_prev}",
             )
-        lin, x = self._decoder(frame)
         self.frames += 1
         if self.t_prev is None:
-            self._init_state(lin, x, t_us)
+            self._init_state(frame, t_us)
             return empty_events()
         t0, self.t_prev = self.t_prev, t_us
-        return self._step(lin, x, t0, t_us)
+        return self._step(frame, t0, t_us)
 
     @property
     def stats(self) -> dict[str, int]:
@@ -127,10 +135,10 @@ class DvsEmulator:
         return int(np.count_nonzero((d >= self.thr_on) | (d <= -self.thr_off)))
 
     # -- internals ----------------------------------------------------------------------------------
-    def _init_state(self, lin: np.ndarray, x: np.ndarray, t_us: int) -> None:
+    def _init_state(self, frame: np.ndarray, t_us: int) -> None:
         p = self.params
-        self.lin_prev[:] = lin
-        self.x_prev[:] = x
+        kernel.init_light(*self._decoder(frame), self.lin_prev, self.x_prev, p.log_floor)
+        x = self.x_prev
         self.lp[:] = x
         # with leak on, start each pixel at a random point of its leak cycle (else all leak in step);
         # ref holds the reference with the leak drift removed (relative to t_origin = this frame)
@@ -141,6 +149,11 @@ class DvsEmulator:
             rate = p.shot_noise_rate_hz * 1e-6
             u = np.random.default_rng([self.seed, 1]).random(self.lp.size)
             self.next_noise[:] = -np.log1p(-u) / rate
+            n = self.lp.size
+            self._heap_t = np.empty(n, np.float64)
+            self._heap_p = np.empty(n, np.int32)
+            self._due = np.empty(n, np.int32)
+            self._heap_n = kernel.noise_heap_build(self.next_noise, self._heap_t, self._heap_p)
 
     def _grow(self) -> None:
         m = self._buf_t.size * 2
@@ -148,46 +161,53 @@ class DvsEmulator:
         self._buf_pix = np.resize(self._buf_pix, m)
         self._buf_p = np.resize(self._buf_p, m)
 
-    def _step(self, lin: np.ndarray, x: np.ndarray, t0: int, t1: int) -> np.ndarray:
+    def _step(self, frame: np.ndarray, t0: int, t1: int) -> np.ndarray:
         p = self.params
-        if p.cutoff_hz > 0:
-            # gain of the photoreceptor low-pass over the whole interval, vectorised (exact exp)
-            k = np.float32(-(2.0 * math.pi * p.cutoff_hz / 275.0) * (t1 - t0) * 1e-6)
-            np.add(lin, np.float32(20.0), out=self._eps)
-            np.multiply(self._eps, k, out=self._eps)
-            np.expm1(self._eps, out=self._eps)
-            np.negative(self._eps, out=self._eps)
+        codes, light = self._decoder(frame)
+        cutoff_w = 2.0 * math.pi * p.cutoff_hz
+        a_full = cutoff_w / 275.0 * float(t1 - t0) * 1e-6  # the same expression as in kernel.fire
+        kind, j = kernel.lowpass_kind(a_full * (255.0 + 20.0))
         org = self.t_origin
-        noisy = p.shot_noise_rate_hz > 0
-        m = kernel.quiet_pass(
-            lin,
-            x,
-            self._eps,
+        n_due = 0
+        if self._heap_n:
+            self._heap_n, n_due = kernel.noise_heap_take(
+                self._heap_t, self._heap_p, self._heap_n, float(t1 - org), self._due, self._noise_due
+            )
+        kernel.quiet_pass(
+            codes,
+            light,
             self.lin_prev,
             self.x_prev,
             self.lp,
             self.ref,
-            self.leak,
+            self._noise_due,
             self.thr_on,
             self.thr_off,
-            self.next_noise,
+            self.leak,
+            self._flags,
+            self._nX,
+            self._nL1,
+            self._nL,
             float(t0 - org),
             float(t1 - org),
-            float(t1 - t0),
-            noisy,
-            2.0 * math.pi * p.cutoff_hz,
-            p.events_per_substep,
+            a_full,
+            kind,
+            j,
             p.min_substeps,
-            self._active,
+            p.events_per_substep,
+            p.log_floor,
         )
+        m = kernel.compact(self._flags, self._active)
         i, n = 0, 0
         while True:
-            i, n = kernel.step_pixels(
+            i, n = kernel.fire(
                 self._active,
                 m,
-                lin,
-                x,
-                self._eps,
+                codes,
+                light,
+                self._nX,
+                self._nL1,
+                self._nL,
                 self.lin_prev,
                 self.x_prev,
                 self.lp,
@@ -205,7 +225,7 @@ class DvsEmulator:
                 p.min_substeps,
                 p.max_substeps,
                 p.events_per_substep,
-                2.0 * math.pi * p.cutoff_hz,
+                cutoff_w,
                 p.log_floor,
                 p.shot_noise_rate_hz * 1e-6,
                 p.shot_noise_bright_fraction,
@@ -219,6 +239,10 @@ class DvsEmulator:
             if i >= m:
                 break
             self._grow()
+        if n_due:
+            self._heap_n = kernel.noise_heap_put_back(
+                self._heap_t, self._heap_p, self._heap_n, self._due, n_due, self.next_noise, self._noise_due
+            )
         self.counters[kernel.N_ACTIVE] += m
         out = np.empty(n, EVENT_DTYPE)
         if n == 0:

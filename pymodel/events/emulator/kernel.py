@@ -17,10 +17,15 @@ process per pixel (thinned by intensity); a noise event is a transient: it start
 but leaves the reference alone (shifting it would add a spurious "recovery" event to every noise
 event and double the noise rate).
 
-Two passes per frame: ``quiet_pass`` advances every pixel that cannot fire (the bulk, in a straight
-loop) and lists the others; ``step_pixels`` runs the full model on the listed ones. Everything a pixel
-changes is committed only when the pixel is done, so step_pixels can stop when the event buffer is
-full and be resumed at that pixel with a bigger buffer: no event is lost.
+Per frame: shot-noise candidates due in the interval come off a heap (noise_heap_*) as one byte per
+pixel. ``quiet_pass`` runs over every pixel in a loop without branches or calls, so that numba
+vectorises it (the per-pixel cost is mostly memory traffic and arithmetic, not branch misses): it
+decodes the pixel's light, takes the lin-log value (fast_ln) and the one-step photoreceptor update
+(the decay by a series, not exp), commits the pixels that cannot fire and flags the others, keeping
+their new lin-log value and filter step for ``fire``. ``compact`` lists the flagged pixels; ``fire``
+runs the full model on them. Everything a pixel changes is committed only when the pixel is done, so
+fire can stop when the event buffer is full and be resumed at that pixel with a bigger buffer: no
+event is lost.
 """
 
 from __future__ import annotations
@@ -29,6 +34,58 @@ import math
 
 import numba
 import numpy as np
+
+# Y = 0.2126 R + 0.7152 G + 0.0722 B of linear light (sRGB / BT.709 primaries)
+RGB_WEIGHTS = (0.2126, 0.7152, 0.0722)
+# fast_ln's range: light values the log is taken of (>= log_floor) must lie in [LN_MIN, 256)
+LN_MIN = 2.0**-24
+
+
+@numba.njit(cache=True, inline="always", error_model="numpy")
+def fast_ln(v: float) -> float:
+    """ln(v) for v in [2^-24, 256), branch-free (selects only) so that loops using it vectorise.
+
+    v = 2^e m with m in [1/sqrt2, sqrt2) by exact power-of-two scaling; ln m = 2 atanh(s),
+    s = (m - 1)/(m + 1), |s| <= 0.172, series to s^11 (truncation < 2e-11)."""
+    e = 0.0
+    t = v < 0.00390625
+    v = v * 65536.0 if t else v
+    e = e - 16.0 if t else e
+    t = v < 1.0
+    v = v * 256.0 if t else v
+    e = e - 8.0 if t else e
+    t = v >= 16.0
+    v = v * 0.0625 if t else v
+    e = e + 4.0 if t else e
+    t = v >= 4.0
+    v = v * 0.25 if t else v
+    e = e + 2.0 if t else e
+    t = v >= 2.0
+    v = v * 0.5 if t else v
+    e = e + 1.0 if t else e
+    t = v >= 1.4142135623730951
+    v = v * 0.5 if t else v
+    e = e + 1.0 if t else e
+    s = (v - 1.0) / (v + 1.0)
+    s2 = s * s
+    series = 1.0 + s2 * (1.0 / 3.0 + s2 * (1.0 / 5.0 + s2 * (1.0 / 7.0 + s2 * (1.0 / 9.0 + s2 / 11.0))))
+    return e * 0.6931471805599453 + 2.0 * s * series
+
+
+@numba.njit(cache=True, inline="always", error_model="numpy")
+def linlog_value(v: float, floor: float, slope: float) -> float:
+    """The lin-log map of one light value (float64): ln(v) at or above the floor, v * slope below it
+    (slope = ln(floor) / floor, so the map is continuous at the floor)."""
+    lg = fast_ln(max(v, floor))
+    return lg if v >= floor else v * slope
+
+
+@numba.njit(cache=True, nogil=True, error_model="numpy")
+def linlog_into(lin: np.ndarray, floor: float, out: np.ndarray) -> None:
+    slope = math.log(floor) / floor
+    for i in range(lin.size):
+        out[i] = linlog_value(float(lin[i]), floor, slope)
+
 
 # counters (index into the stats vector)
 N_ON, N_OFF, N_NOISE, N_NOISE_REFRACTORY, N_SUBSTEPS, N_ACTIVE = 0, 1, 2, 3, 4, 5
@@ -58,90 +115,297 @@ def _exp_draw(state: np.uint64, rate_per_us: float) -> tuple[np.uint64, float]:
     return state, -math.log(1.0 - u) / rate_per_us
 
 
-@numba.njit(cache=True, nogil=True)
-def quiet_pass(
-    lin_new,
-    x_new,
-    eps_full,
-    lin_prev,
-    x_prev,
-    lp,
-    ref,
-    leak,
-    thr_on,
-    thr_off,
-    next_noise,
-    t0r,
-    t1r,
-    dt,
-    noisy,
-    cutoff_w,
-    ev_per_sub,
-    k_min,
-    active,
-):
-    """Advance every pixel that cannot fire in (t0, t1]; list the others; return how many were listed.
+# Low-pass decay kinds: no filter; a <= A_SERIES everywhere (series for (1 - e^-a)/a); larger a
+# (e^-a from the series at a / 2^J, squared J <= J_MAX times); a beyond that (long gaps: exp per pixel)
+LP_OFF, LP_SERIES, LP_SQUARE, LP_EXP = 0, 1, 2, 3
+A_SERIES = 0.5
+J_MAX = 8
 
-    A pixel is quiet when it needs one sub-step (its photoreceptor output moves by less than
-    events_per_substep thresholds and min_substeps is 1), no noise candidate is due, and D stays
-    strictly inside both thresholds at both ends of the interval (D is taken linear in between, as
-    step_pixels does). Its
-    update is the same photoreceptor step as in step_pixels, and its reference is untouched (the leak
-    is stored relative to the time origin). Most pixels of a frame are quiet even under ego-motion, so
-    this straight loop does most of the work and step_pixels only sees the pixels that fire.
-    """
-    m = 0
-    filt = cutoff_w > 0.0
-    for p in range(x_new.size):
-        X1 = x_new[p]
-        X0 = x_prev[p]
+
+def lowpass_kind(a_max: float) -> tuple[int, int]:
+    """(kind, J) of the decay for the largest exponent a_max = lam_max dt of this interval."""
+    if a_max <= 0.0:
+        return LP_OFF, 0
+    if a_max <= A_SERIES:
+        return LP_SERIES, 0
+    j = max(1, math.ceil(math.log2(a_max / A_SERIES)))
+    return (LP_SQUARE, j) if j <= J_MAX else (LP_EXP, 0)
+
+
+@numba.njit(cache=True, inline="always", error_model="numpy")
+def _light(codes, light, from_codes, p):  # noqa: ANN001, ANN202
+    """Linear light of pixel p (float32): from the uint8 RGB codes (linear encoding) or the light buffer."""
+    if from_codes:
+        v = (
+            RGB_WEIGHTS[0] * float(codes[3 * p])
+            + RGB_WEIGHTS[1] * float(codes[3 * p + 1])
+            + RGB_WEIGHTS[2] * float(codes[3 * p + 2])
+        )
+        return np.float32(v)
+    return light[p]
+
+
+# 1/k!, k = 0..14: Taylor coefficients of the decay series (a, b <= 0.5: truncation < 1e-15)
+_IF = tuple(1.0 / math.factorial(k) for k in range(15))
+
+
+@numba.njit(cache=True, inline="always", error_model="numpy")
+def _one_minus_exp_over(a):  # noqa: ANN001, ANN202
+    """(1 - e^-a)/a = sum_k (-a)^k / (k + 1)! for 0 < a <= 0.5 (Horner, no call, no division)."""
+    h = _IF[13]
+    h = _IF[12] - a * h
+    h = _IF[11] - a * h
+    h = _IF[10] - a * h
+    h = _IF[9] - a * h
+    h = _IF[8] - a * h
+    h = _IF[7] - a * h
+    h = _IF[6] - a * h
+    h = _IF[5] - a * h
+    h = _IF[4] - a * h
+    h = _IF[3] - a * h
+    h = _IF[2] - a * h
+    return _IF[1] - a * h
+
+
+@numba.njit(cache=True, inline="always", error_model="numpy")
+def _exp_minus(b):  # noqa: ANN001, ANN202
+    """e^-b = sum_k (-b)^k / k! for 0 <= b <= 0.5 (Horner, no call)."""
+    return 1.0 - b * _one_minus_exp_over(b)
+
+
+@numba.njit(cache=True, inline="always", error_model="numpy")
+def _lowpass(X0, X1, lpa, I1, a_full, kind, j, scale):  # noqa: ANN001, ANN202
+    """One photoreceptor step over the interval for a linear ramp of x from X0 to X1 (exact solution):
+    lp_b = x_b + (lp_a - x_a) E - (x_b - x_a) (1 - E)/a, a = a_full (I1 + 20), E = e^-a.
+
+    Returns (lp_b, lp_b snapped to X1 when within 1e-9 ln: settled, so the pixel can be quiet)."""
+    if kind == LP_OFF:
+        return float(X1), float(X1)
+    a = a_full * (float(I1) + 20.0)
+    if kind == LP_SERIES:
+        h = _one_minus_exp_over(a)
+        g = a * h
+    else:
+        if kind == LP_SQUARE:
+            # e^-a = (e^-(a / 2^j))^(2^j), the inner exponent <= 0.5 (series), squared j times
+            e = _exp_minus(a * scale)  # scale = 0.5**j, computed once per frame (pow is a call)
+            # unrolled (a loop here would stop the vectorisation): j <= J_MAX squarings
+            e = e * e if j >= 1 else e
+            e = e * e if j >= 2 else e
+            e = e * e if j >= 3 else e
+            e = e * e if j >= 4 else e
+            e = e * e if j >= 5 else e
+            e = e * e if j >= 6 else e
+            e = e * e if j >= 7 else e
+            e = e * e if j >= 8 else e
+            g = 1.0 - e
+        else:
+            g = -math.expm1(-a)
+        h = g / a
+    lpb1 = X1 + (lpa - X0) * (1.0 - g) - (X1 - X0) * h
+    lpb = float(X1) if abs(lpb1 - X1) < 1e-9 else lpb1
+    return lpb1, lpb
+
+
+@numba.njit(cache=True, inline="always", error_model="numpy")
+def _quiet_loop(codes, light, from_codes, state, consts, kind, j):  # noqa: ANN001, ANN202
+    lin, x, lp, ref, noise_due, thr_on, thr_off, leak, flags, nX, nL1, nL = state
+    t0f, t1f, a_full, one_step, ev_per_sub, log_floor, scale = consts
+    slope = math.log(log_floor) / log_floor
+    for p in range(lp.size):
+        I1 = _light(codes, light, from_codes, p)
+        X1 = np.float32(linlog_value(float(I1), log_floor, slope))
+        I0 = lin[p]
+        X0 = x[p]
         lpa = lp[p]
+        lpb1, lpb = _lowpass(X0, X1, lpa, I1, a_full, kind, j, scale)
         ton = thr_on[p]
         toff = thr_off[p]
-        quiet = k_min == 1
-        if noisy and next_noise[p] <= t1r:
-            quiet = False
-        if quiet:
-            if filt:
-                g = eps_full[p]
-                lpb = (
-                    X1
-                    + (lpa - X0) * (1.0 - g)
-                    - (X1 - X0) * (g / (cutoff_w / 275.0 * (lin_new[p] + 20.0) * dt * 1e-6))
-                )
-                if abs(lpb - X1) < 1e-9:
-                    lpb = X1
-            else:
-                lpb = X1
-            base = ref[p]
-            dr = leak[p]
-            d0 = lpa - base + dr * t0r
-            d1 = lpb - base + dr * t1r
-            if (
-                abs(lpb - lpa) <= min(ton, toff) * ev_per_sub
-                and d0 < ton
-                and d0 > -toff
-                and d1 < ton
-                and d1 > -toff
-            ):
-                lp[p] = lpb
-                x_prev[p] = X1
-                lin_prev[p] = lin_new[p]
-                continue
-        active[m] = p
+        base = ref[p]
+        drift = leak[p]
+        d0 = lpa - base + drift * t0f
+        d1 = lpb - base + drift * t1f
+        q = (
+            one_step
+            & (noise_due[p] == 0)
+            & (abs(lpb1 - lpa) <= min(ton, toff) * ev_per_sub)
+            & (d0 < ton)
+            & (d0 > -toff)
+            & (d1 < ton)
+            & (d1 > -toff)
+        )
+        flags[p] = 0 if q else 1
+        if not q:
+            nX[p] = X1
+            nL1[p] = lpb1
+            nL[p] = lpb
+        lp[p] = lpb if q else lpa
+        x[p] = X1 if q else X0
+        lin[p] = I1 if q else I0
+
+
+@numba.njit(cache=True, nogil=True, error_model="numpy")
+def quiet_pass(
+    codes,
+    light,  # this frame: uint8 RGB codes (linear encoding) or the decoded light (float32, 0..255)
+    lin,
+    x,
+    lp,
+    ref,
+    noise_due,  # 1 for the pixels with a shot-noise candidate in the interval (noise_heap_take)
+    thr_on,
+    thr_off,
+    leak,  # pixel state (the quiet pixels' lin, x, lp are updated)
+    flags,  # out: 1 for every pixel that may fire (fire runs the full model on it), else 0
+    nX,
+    nL1,
+    nL,  # out, flagged pixels only: lin-log value, one-step filter update, the same snapped (_lowpass)
+    t0f,
+    t1f,  # frame interval, us relative to the time origin
+    a_full,  # low-pass exponent over the interval per unit of (I + 20): 2 pi f_c / 275 dt
+    kind,
+    j,  # lowpass_kind
+    k_min,
+    ev_per_sub,
+    log_floor,
+):
+    """Advance every pixel that cannot fire in (t0, t1]; flag the others.
+
+    A pixel is quiet when it needs one sub-step (its photoreceptor output moves by less than
+    events_per_substep thresholds and min_substeps is 1), no noise candidate is due (noise_due), and D stays
+    strictly inside both thresholds at both ends of the interval (D is taken linear in between, as
+    fire does). Its reference is untouched (the leak is stored relative to the time origin). Most
+    pixels of a frame are quiet even under ego-motion. One loop per (input, decay kind) so that the
+    constants fold and each loop vectorises.
+    """
+    st = (lin, x, lp, ref, noise_due, thr_on, thr_off, leak, flags, nX, nL1, nL)
+    cs = (t0f, t1f, a_full, k_min == 1, ev_per_sub, log_floor, 0.5**j)
+    # literal constants per call: once inlined, each loop is specialised (and vectorised)
+    if codes.size > 0:
+        if kind == LP_SERIES:
+            _quiet_loop(codes, light, True, st, cs, LP_SERIES, 0)
+        elif kind == LP_SQUARE:
+            _quiet_loop(codes, light, True, st, cs, LP_SQUARE, j)
+        elif kind == LP_OFF:
+            _quiet_loop(codes, light, True, st, cs, LP_OFF, 0)
+        else:
+            _quiet_loop(codes, light, True, st, cs, LP_EXP, 0)
+    elif kind == LP_SERIES:
+        _quiet_loop(codes, light, False, st, cs, LP_SERIES, 0)
+    elif kind == LP_SQUARE:
+        _quiet_loop(codes, light, False, st, cs, LP_SQUARE, j)
+    elif kind == LP_OFF:
+        _quiet_loop(codes, light, False, st, cs, LP_OFF, 0)
+    else:
+        _quiet_loop(codes, light, False, st, cs, LP_EXP, 0)
+
+
+@numba.njit(cache=True, nogil=True)
+def _sift_down(ht, hp, size, i):  # noqa: ANN001, ANN202
+    while True:
+        c = 2 * i + 1
+        if c >= size:
+            return
+        if c + 1 < size and ht[c + 1] < ht[c]:
+            c += 1
+        if ht[c] >= ht[i]:
+            return
+        ht[i], ht[c] = ht[c], ht[i]
+        hp[i], hp[c] = hp[c], hp[i]
+        i = c
+
+
+@numba.njit(cache=True, nogil=True)
+def noise_heap_build(next_noise, ht, hp):  # noqa: ANN001, ANN201
+    """Heap of every pixel's next candidate time; returns its size."""
+    n = next_noise.size
+    for p in range(n):
+        ht[p] = next_noise[p]
+        hp[p] = p
+    for i in range(n // 2 - 1, -1, -1):
+        _sift_down(ht, hp, n, i)
+    return n
+
+
+@numba.njit(cache=True, nogil=True)
+def noise_heap_take(ht, hp, size, t1f, due, noise_due):  # noqa: ANN001, ANN201
+    """Pop the pixels whose candidate falls at or before t1f into due (and mark them in noise_due);
+    return (heap size, number taken)."""
+    m = 0
+    while size > 0 and ht[0] <= t1f:
+        p = hp[0]
+        due[m] = p
         m += 1
+        noise_due[p] = 1
+        size -= 1
+        ht[0] = ht[size]
+        hp[0] = hp[size]
+        _sift_down(ht, hp, size, 0)
+    return size, m
+
+
+@numba.njit(cache=True, nogil=True)
+def noise_heap_put_back(ht, hp, size, due, m, next_noise, noise_due):  # noqa: ANN001, ANN201
+    """Push the taken pixels back with their new candidate times; clear their marks; return the size."""
+    for k in range(m):
+        p = due[k]
+        noise_due[p] = 0
+        i = size
+        size += 1
+        t = next_noise[p]
+        while i > 0:
+            parent = (i - 1) // 2
+            if ht[parent] <= t:
+                break
+            ht[i] = ht[parent]
+            hp[i] = hp[parent]
+            i = parent
+        ht[i] = t
+        hp[i] = p
+    return size
+
+
+@numba.njit(cache=True, nogil=True)
+def compact(flags, active):  # noqa: ANN001, ANN201
+    """List the flagged pixels in raster order (branch-free); return how many."""
+    m = 0
+    for p in range(flags.size):
+        active[m] = p
+        m += flags[p]
     return m
 
 
-@numba.njit(cache=True, nogil=True)
-def step_pixels(
+@numba.njit(cache=True, nogil=True, error_model="numpy")
+def init_light(codes, light, lin, x, log_floor):  # noqa: ANN001, ANN201
+    """Light and lin-log value of every pixel (the first frame)."""
+    fc = codes.size > 0
+    slope = math.log(log_floor) / log_floor
+    for p in range(lin.size):
+        v = _light(codes, light, fc, p)
+        lin[p] = v
+        x[p] = np.float32(linlog_value(float(v), log_floor, slope))
+
+
+@numba.njit(cache=True, inline="always")
+def _add_counters(counters, n_on, n_off, n_noise, n_nref, n_sub):  # noqa: ANN001, ANN202
+    counters[N_ON] += n_on
+    counters[N_OFF] += n_off
+    counters[N_NOISE] += n_noise
+    counters[N_NOISE_REFRACTORY] += n_nref
+    counters[N_SUBSTEPS] += n_sub
+
+
+@numba.njit(cache=True, nogil=True, error_model="numpy")  # no divisor here can be 0 (guarded)
+def fire(
     active,
-    n_active,  # pixels to advance (listed by quiet_pass)
-    lin_new,
-    x_new,  # this frame: linear light (0..255) and lin-log
-    eps_full,  # this frame: the filter gain over the whole interval (used when k == 1)
-    lin_prev,
-    x_prev,
+    n_active,  # pixels to advance (flagged by quiet_pass, listed by compact)
+    codes,
+    light,  # this frame, as for quiet_pass
+    nX,
+    nL1,
+    nL,  # quiet_pass's values for the flagged pixels
+    lin,
+    x,
     lp,
     ref,
     last_t,
@@ -183,30 +447,25 @@ def step_pixels(
     noisy = noise_rate_per_us > 0.0
     lf_slope = math.log(log_floor) / log_floor
     refr = float(refractory_us)
+    fc = codes.size > 0
     state = rng[0]
+    tot_on = tot_off = tot_noise = tot_nref = tot_sub = 0  # counters, written once per call
     for i in range(i_start, n_active):
         p = active[i]
-        X0 = x_prev[p]
-        X1 = x_new[p]
+        X0 = x[p]
+        I1 = _light(codes, light, fc, p)
+        X1 = nX[p]  # quiet_pass's lin-log value and one-step filter update of this pixel
         lpa = lp[p]
+        lpb1 = nL1[p]
+        lpb_one = nL[p]
         drift = leak[p]
         refa = ref[p] - drift * t0f
         ton = thr_on[p]
         toff = thr_off[p]
-        I0 = lin_prev[p]
-        I1 = lin_new[p]
+        I0 = lin[p]
         k = k_min
         # sub-steps follow the photoreceptor's change (what the crossings follow), estimated in one step
-        if filt:
-            g1 = eps_full[p]
-            dX = abs(
-                X1
-                + (lpa - X0) * (1.0 - g1)
-                - (X1 - X0) * (g1 / (cutoff_w / 275.0 * dt * 1e-6 * (I1 + 20.0)))
-                - lpa
-            )
-        else:
-            dX = abs(X1 - X0)
+        dX = abs(lpb1 - lpa)
         if dX > 0.0:
             kk = int(math.ceil(dX / (min(ton, toff) * ev_per_sub)))
             if kk > k:
@@ -242,13 +501,13 @@ def step_pixels(
                 f = j / k
                 tb = t0f + dt * f
                 Ib = I0 + (I1 - I0) * f
+                # inside the interval libm is faster than the (branchy when scalar) fast_ln
                 xb = math.log(Ib) if Ib >= log_floor else Ib * lf_slope
-            if filt:
-                if k == 1:
-                    g = eps_full[p]  # 1 - E, computed with expm1
-                else:
-                    decay *= ratio
-                    g = 1.0 - decay
+            if k == 1:
+                lpb = lpb_one  # the one-step update quiet_pass computed too
+            elif filt:
+                decay *= ratio
+                g = 1.0 - decay
                 lpb = xb + (lpa - xa) * (1.0 - g) - (xb - xa) * (g / (a_unit * (Ib + 20.0)))
                 if abs(lpb - xb) < 1e-9:
                     lpb = xb  # settled: lets quiet_pass take the pixel (error < 1e-9 ln)
@@ -267,6 +526,12 @@ def step_pixels(
                     le = lpb
                 da = la - refa
                 de = le - (refa - drift * (se - sa))
+                # D is linear over (sa, se): its slope and inverse slope once per piece, so that
+                # the crossing search below has no division on its path
+                span = se - sa
+                dd = de - da
+                slope = dd / span if span > 0.0 else 0.0
+                inv = span / dd if dd != 0.0 else 0.0
                 s = 0.0
                 while True:
                     tmin = lt + refr
@@ -274,12 +539,7 @@ def step_pixels(
                         tmin = sa
                     if tmin > se:
                         break
-                    if tmin == sa:
-                        dm = da
-                    elif se > sa:
-                        dm = da + (de - da) * (tmin - sa) / (se - sa)
-                    else:
-                        dm = de
+                    dm = da if tmin == sa else da + slope * (tmin - sa)
                     dm -= s
                     des = de - s
                     if dm >= ton:
@@ -289,10 +549,10 @@ def step_pixels(
                         tc = tmin
                         pol = 0
                     elif des >= ton:
-                        tc = tmin + (ton - dm) / (des - dm) * (se - tmin)
+                        tc = tmin + (ton - dm) * inv
                         pol = 1
                     elif des <= -toff:
-                        tc = tmin + (-toff - dm) / (des - dm) * (se - tmin)
+                        tc = tmin + (-toff - dm) * inv
                         pol = 0
                     else:
                         break
@@ -356,22 +616,24 @@ def step_pixels(
             ta = tb
         if full:
             rng[0] = state
+            _add_counters(counters, tot_on, tot_off, tot_noise, tot_nref, tot_sub)
             return i, n
         # commit the pixel
-        lin_prev[p] = I1
-        x_prev[p] = X1
+        lin[p] = I1
+        x[p] = X1
         lp[p] = lpa
         ref[p] = refa + drift * t1f
         last_t[p] = int(lt) + t_org
         next_noise[p] = nn
         state = st
         n = n_p
-        counters[N_ON] += c_on
-        counters[N_OFF] += c_off
-        counters[N_NOISE] += c_noise
-        counters[N_NOISE_REFRACTORY] += c_nref
-        counters[N_SUBSTEPS] += k
+        tot_on += c_on
+        tot_off += c_off
+        tot_noise += c_noise
+        tot_nref += c_nref
+        tot_sub += k
     rng[0] = state
+    _add_counters(counters, tot_on, tot_off, tot_noise, tot_nref, tot_sub)
     return n_active, n
 
 

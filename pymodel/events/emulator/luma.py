@@ -6,6 +6,11 @@ or video frame needs; "linear" takes it as proportional to light, as a DAVIS APS
 scale. RGB is reduced to luminance AFTER decoding, with the sRGB/BT.709 weights
 Y = 0.2126 R + 0.7152 G + 0.0722 B (luminance is a sum of light, not of encoded values).
 The photoreceptor sees the lin-log map of that light: linear below ``log_floor`` and ln above it.
+
+The natural log is kernel.fast_ln: range reduction by powers of two and an atanh series, written without
+calls or tables so that numba vectorises the per-pixel loop (libm's log is a scalar call, and it was
+the single largest cost per pixel). Its error is below 2e-11 ln over the whole light range, far below
+float32 rounding of the stored value (2e-7 at ln 255).
 """
 
 from __future__ import annotations
@@ -14,8 +19,9 @@ import numba
 import numpy as np
 
 from pymodel.errors import InputError
+from pymodel.events.emulator.kernel import RGB_WEIGHTS, linlog_into
 
-RGB_WEIGHTS = (0.2126, 0.7152, 0.0722)
+__all__ = ["RGB_WEIGHTS", "FrameDecoder", "check_frame", "linlog", "srgb_to_linear", "u8_lut"]
 
 
 def srgb_to_linear(v: np.ndarray) -> np.ndarray:
@@ -24,50 +30,35 @@ def srgb_to_linear(v: np.ndarray) -> np.ndarray:
     return np.where(v <= 0.04045, v / 12.92, ((v + 0.055) / 1.055) ** 2.4)
 
 
-def linlog(
-    lin: np.ndarray, floor: float, out: np.ndarray | None = None, tmp: np.ndarray | None = None
-) -> np.ndarray:
-    """The photoreceptor's lin-log map of linear light on the 0..255 scale (float32).
+def linlog(lin: np.ndarray, floor: float) -> np.ndarray:
+    """The photoreceptor's lin-log map of linear light on the 0..255 scale (float32, any shape).
 
-    Below the floor y = I ln(floor) / floor, above it y = ln(I). The linear branch lies below ln(floor)
-    under the floor and above ln(I) over it, so y = min(I ln(floor)/floor, ln(max(I, floor))): four
-    vectorised passes, no masks.
+    The kernel's own function (kernel.linlog_value), so reference values agree with the emulator bit
+    for bit.
     """
-    lin = np.asarray(lin, dtype=np.float32)
-    if out is None:
-        out = np.empty(lin.shape, np.float32)
-    np.maximum(lin, np.float32(floor), out=out)
-    np.log(out, out=out)
-    if tmp is None:
-        tmp = np.empty(lin.shape, np.float32)
-    np.multiply(lin, np.float32(np.log(floor) / floor), out=tmp)
-    np.minimum(out, tmp, out=out)
+    a = np.ascontiguousarray(lin, dtype=np.float32)
+    out = np.empty(a.shape, np.float32)
+    linlog_into(a.reshape(-1), float(floor), out.reshape(-1))
     return out
 
 
-def u8_luts(encoding: str, floor: float) -> tuple[np.ndarray, np.ndarray]:
-    """Lookup tables for uint8 input: code -> linear light (0..255) and code -> lin-log value."""
+def u8_lut(encoding: str) -> np.ndarray:
+    """Lookup table for uint8 input: code -> linear light (0..255, float32)."""
     codes = np.arange(256, dtype=np.float64) / 255.0
-    lin = (srgb_to_linear(codes) if encoding == "srgb" else codes) * 255.0
-    return lin.astype(np.float32), linlog(lin, floor)
+    return ((srgb_to_linear(codes) if encoding == "srgb" else codes) * 255.0).astype(np.float32)
 
 
 @numba.njit(cache=True, nogil=True)
-def _u8_gray(
-    frame: np.ndarray, lut_lin: np.ndarray, lut_x: np.ndarray, out_lin: np.ndarray, out_x: np.ndarray
-) -> None:
+def _u8_gray(frame: np.ndarray, lut_lin: np.ndarray, out_lin: np.ndarray) -> None:
     for i in range(frame.size):
-        v = frame[i]
-        out_lin[i] = lut_lin[v]
-        out_x[i] = lut_x[v]
+        out_lin[i] = lut_lin[frame[i]]
 
 
 @numba.njit(cache=True, nogil=True)
 def _u8_rgb(
     frame: np.ndarray, lut_lin: np.ndarray, wr: float, wg: float, wb: float, out_lin: np.ndarray
 ) -> None:
-    n = out_lin.size
-    for i in range(n):
+    for i in range(out_lin.size):
         out_lin[i] = (
             wr * lut_lin[frame[3 * i]] + wg * lut_lin[frame[3 * i + 1]] + wb * lut_lin[frame[3 * i + 2]]
         )
@@ -105,30 +96,34 @@ def check_frame(frame: object, width: int, height: int, source: str, where: str)
 
 
 class FrameDecoder:
-    """Turns validated frames into (linear light, lin-log) float32 vectors, reusing buffers."""
+    """Turns validated frames into what the kernel reads, reusing buffers.
+
+    ``__call__(frame)`` gives (codes, light): for uint8 RGB frames with linear encoding the kernel
+    decodes the flat frame itself (``codes``; light = 0.2126 R + 0.7152 G + 0.0722 B, no table, so the
+    loop vectorises); every other frame is decoded here into ``light`` (float32, 0..255) and codes is
+    empty. The light buffer is valid until the next call.
+    """
 
     def __init__(self, width: int, height: int, encoding: str, floor: float):
         self.width, self.height, self.encoding, self.floor = width, height, encoding, floor
-        self.lut_lin, self.lut_x = u8_luts(encoding, floor)
-        n = width * height
-        self._lin = np.empty(n, np.float32)
-        self._x = np.empty(n, np.float32)
-        self._tmp = np.empty(n, np.float32)
+        self.lut_lin = u8_lut(encoding)
+        self._light = np.empty(width * height, np.float32)
+        self._no_codes = np.zeros(0, np.uint8)
+        self._no_light = np.zeros(0, np.float32)
 
     def __call__(self, frame: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """Returns views into internal buffers, valid until the next call."""
         if frame.dtype == np.uint8:
             flat = np.ascontiguousarray(frame).reshape(-1)
+            if frame.ndim == 3 and self.encoding == "linear":
+                return flat, self._no_light
             if frame.ndim == 2:
-                _u8_gray(flat, self.lut_lin, self.lut_x, self._lin, self._x)
-                return self._lin, self._x
-            _u8_rgb(flat, self.lut_lin, *RGB_WEIGHTS, self._lin)
-        else:
-            v = frame.astype(np.float64, copy=False)
-            lin = srgb_to_linear(v) if self.encoding == "srgb" else v
-            if frame.ndim == 3:
-                w = np.asarray(RGB_WEIGHTS)
-                lin = lin @ w
-            self._lin[:] = (lin * 255.0).reshape(-1)
-        linlog(self._lin, self.floor, out=self._x, tmp=self._tmp)
-        return self._lin, self._x
+                _u8_gray(flat, self.lut_lin, self._light)
+            else:
+                _u8_rgb(flat, self.lut_lin, *RGB_WEIGHTS, self._light)
+            return self._no_codes, self._light
+        v = frame.astype(np.float64, copy=False)
+        lin = srgb_to_linear(v) if self.encoding == "srgb" else v
+        if frame.ndim == 3:
+            lin = lin @ np.asarray(RGB_WEIGHTS)
+        self._light[:] = (lin * 255.0).reshape(-1)
+        return self._no_codes, self._light

@@ -86,6 +86,10 @@ def validate(p: EmulatorParams, source: str = "EmulatorParams") -> EmulatorParam
     for name in ("thr_sigma", "cutoff_hz", "leak_rate_hz", "leak_jitter", "shot_noise_rate_hz"):
         if num(name) < 0:
             raise InputError(source, name, f"must be >= 0, got {getattr(p, name)!r}")
+    if num("log_floor") < 2.0**-24:  # luma.fast_ln's range
+        raise InputError(
+            source, "log_floor", f"must be >= 2**-24 (light on a 0..255 scale), got {p.log_floor!r}"
+        )
     if not 0.0 <= num("shot_noise_bright_fraction") <= 1.0:
         raise InputError(source, "shot_noise_bright_fraction", "must be in [0, 1]")
     for name in ("refractory_us", "min_substeps", "max_substeps"):
