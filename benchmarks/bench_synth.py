@@ -1,4 +1,5 @@
-"""Benchmark: Yosys resource estimate of the whole RTL design (scripts/synth.py on snn_top).
+"""Benchmark: Yosys resource estimate of the whole RTL design (scripts/synth.py on the deployed top,
+snn_axil_top: snn_top behind its AXI4-Lite register block).
 
 Returns the five figures the paper reports (RAMB36, RAMB18, DSP48, FF, LUT) for the default
 configuration (rtl/generated/snn_config.vh), plus the same for the layer-4 + fusion block
@@ -26,13 +27,13 @@ def _synth_module():
 def run() -> dict[str, float | int | str]:
     synth = _synth_module()
     t0 = time.perf_counter()
-    top = synth.run("snn_top", REPO / "build" / "synth", quiet=True)["summary"]
+    top = synth.run(synth.DEFAULT_TOP, REPO / "build" / "synth", quiet=True)["summary"]
     t_top = time.perf_counter() - t0
     trk_files = [REPO / "rtl" / f for f in ("epoch_tracker.v", "continuity.v", "fusion.v", "sum_sq_seq.v")]
     trk = synth.run("epoch_tracker", REPO / "build" / "synth" / "epoch_tracker", files=trk_files,
                     quiet=True)["summary"]
     return {
-        "synth_top": "snn_top",
+        "synth_top": synth.DEFAULT_TOP,
         "synth_ramb36": top["ramb36"],
         "synth_ramb18": top["ramb18"],
         "synth_ramb36_equiv": top["ramb36_equiv"],

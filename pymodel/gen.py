@@ -1,5 +1,7 @@
 """Emit the configuration as a Verilog include and a C++ header (never edited by hand).
 
+The register map of the AXI4-Lite top (pymodel/regmap.py) goes to `rtl/generated/snn_regs.vh`,
+`hls_cpp/generated/snn_regs.h` and docs/registers.md.
 `rtl/generated/snn_config.vh` holds `localparam`s and is included inside module bodies;
 `hls_cpp/generated/snn_config.h` holds `constexpr`s in namespace `snn_cfg` plus packed structs
 with the exact byte layout of the vector files (`RECORD_DTYPE`, `EPOCH_DTYPE`). A test that needs
@@ -152,6 +154,16 @@ def write_all(cfg: SnnConfig, rtl_dir: Path, hls_dir: Path) -> list[Path]:
     return changed
 
 
+def write_regmap(cfg: SnnConfig, rtl_dir: Path, hls_dir: Path, docs: Path | None) -> list[Path]:
+    """The register map (pymodel/regmap.py): Verilog offsets, C header and, for the default build, docs."""
+    from pymodel import regmap
+
+    outs = [(rtl_dir / "snn_regs.vh", regmap.emit_verilog(cfg)), (hls_dir / "snn_regs.h", regmap.emit_c(cfg))]
+    if docs is not None:
+        outs.append((docs, regmap.emit_markdown(cfg)))
+    return [path for path, text in outs if write_text_atomic(path, text)]
+
+
 def load_config(path: str | None) -> SnnConfig:
     """A config from a JSON file (a dict of SnnConfig fields, or a vector manifest with 'config')."""
     if path is None:
@@ -170,6 +182,8 @@ def add_parser(sub) -> None:
     p.add_argument("--config", help="JSON with SnnConfig fields or a vector manifest (default: built-in)")
     p.add_argument("--rtl-out", default=str(REPO / "rtl" / "generated"))
     p.add_argument("--hls-out", default=str(REPO / "hls_cpp" / "generated"))
+    p.add_argument("--docs-out", default=str(REPO / "docs" / "registers.md"),
+                   help="register table (written only for the built-in configuration unless given)")
     p.add_argument("--quiet", action="store_true")
     p.set_defaults(func=_main)
 
@@ -183,6 +197,10 @@ def _main(args: argparse.Namespace) -> int:
         print(f"error: {exc}")
         return 2
     changed = write_all(cfg, Path(args.rtl_out), Path(args.hls_out))
+    # docs/registers.md documents the default build: another --config does not overwrite it
+    docs_default = str(REPO / "docs" / "registers.md")
+    docs = Path(args.docs_out) if (args.config is None or args.docs_out != docs_default) else None
+    changed += write_regmap(cfg, Path(args.rtl_out), Path(args.hls_out), docs)
     if not args.quiet:
         for path in changed:
             print(f"wrote {path}")

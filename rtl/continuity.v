@@ -19,6 +19,7 @@
 `default_nettype none
 module continuity (
     clk, rst, start,
+    cfg_jump_bins_sq, cfg_hold_count,
     in_l3_valid, in_l3_row_bin, in_l3_col_bin, in_l3_x, in_l3_y,
     done, out_valid, out_x, out_y, out_jump
 );
@@ -30,6 +31,8 @@ module continuity (
     input  wire                  clk;
     input  wire                  rst;
     input  wire                  start;
+    input  wire [31:0]           cfg_jump_bins_sq;  // run-time JUMP_BINS_SQ (reset value in snn_config.vh)
+    input  wire [1:0]            cfg_hold_count;    // run-time HOLD_COUNT
     input  wire                  in_l3_valid;
     input  wire [COORD_BITS-1:0] in_l3_row_bin;
     input  wire [COORD_BITS-1:0] in_l3_col_bin;
@@ -64,8 +67,8 @@ module continuity (
         .busy(sq_busy), .done(sq_done), .sum(d2)
     );
 
-    localparam [31:0] JUMP_SQ = JUMP_BINS_SQ;
-    localparam [1:0]  HOLD = HOLD_COUNT[1:0];
+    wire [31:0] JUMP_SQ = cfg_jump_bins_sq;
+    wire [1:0]  HOLD = cfg_hold_count;
     wire [31:0] d2_32 = {{(32 - D2_BITS){1'b0}}, d2};
     wire        is_jump = d2_32 > JUMP_SQ;
     // authors_compat reproduces their max() in place of min(): the counter jumps straight to 3

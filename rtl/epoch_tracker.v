@@ -28,6 +28,8 @@
 //
 // Ports (all widths from snn_config.vh; COORD_BITS = 16):
 //   clk, rst
+//   cfg_*                          run-time constants of layer 4 and the fusion (docs/registers.md);
+//                                  they must not change while a transaction is in flight
 //   in_valid, in_ready
 //   in_epoch      [31:0]           epoch id (its low bits choose the periodic CNN request)
 //   in_l3_valid                    layer 3 found a winner (any layer-2 spike)
@@ -45,6 +47,8 @@
 `default_nettype none
 module epoch_tracker (
     clk, rst,
+    cfg_jump_bins_sq, cfg_hold_count, cfg_gate_px_sq, cfg_confirm_count, cfg_cnn_score_q, cfg_near_area_px,
+    cfg_cnn_period_far, cfg_cnn_period_near, cfg_fusion_hold_max,
     in_valid, in_ready, in_epoch,
     in_l3_valid, in_l3_row_bin, in_l3_col_bin, in_l3_x, in_l3_y,
     in_cnn_valid, in_cnn_cx, in_cnn_cy, in_cnn_area, in_cnn_score,
@@ -55,6 +59,16 @@ module epoch_tracker (
 `include "snn_config.vh"
     input  wire                  clk;
     input  wire                  rst;
+    // run-time constants of layer 4 and the fusion (continuity.v, fusion.v), held during a close
+    input  wire [31:0]           cfg_jump_bins_sq;
+    input  wire [1:0]            cfg_hold_count;
+    input  wire [31:0]           cfg_gate_px_sq;
+    input  wire [7:0]            cfg_confirm_count;
+    input  wire [SCORE_BITS:0]   cfg_cnn_score_q;
+    input  wire [31:0]           cfg_near_area_px;
+    input  wire [16:0]           cfg_cnn_period_far;
+    input  wire [16:0]           cfg_cnn_period_near;
+    input  wire [15:0]           cfg_fusion_hold_max;
     input  wire                  in_valid;
     output wire                  in_ready;
     input  wire [31:0]           in_epoch;
@@ -142,6 +156,7 @@ module epoch_tracker (
 
     continuity u_continuity (
         .clk(clk), .rst(rst), .start(l4_start),
+        .cfg_jump_bins_sq(cfg_jump_bins_sq), .cfg_hold_count(cfg_hold_count),
         .in_l3_valid(l3_valid_r), .in_l3_row_bin(l3_row_r), .in_l3_col_bin(l3_col_r),
         .in_l3_x(l3_x_r), .in_l3_y(l3_y_r),
         .done(l4_done), .out_valid(l4_valid), .out_x(l4_x), .out_y(l4_y), .out_jump(l4_jump)
@@ -149,6 +164,10 @@ module epoch_tracker (
 
     fusion u_fusion (
         .clk(clk), .rst(rst), .start(l4_done), .in_epoch(epoch_r),
+        .cfg_gate_px_sq(cfg_gate_px_sq), .cfg_confirm_count(cfg_confirm_count),
+        .cfg_cnn_score_q(cfg_cnn_score_q), .cfg_near_area_px(cfg_near_area_px),
+        .cfg_cnn_period_far(cfg_cnn_period_far), .cfg_cnn_period_near(cfg_cnn_period_near),
+        .cfg_fusion_hold_max(cfg_fusion_hold_max),
         .in_snn_valid(l4_valid), .in_snn_x(l4_x), .in_snn_y(l4_y),
         .in_cnn_valid(cnn_valid_r), .in_cnn_cx(cnn_cx_r), .in_cnn_cy(cnn_cy_r),
         .in_cnn_area(cnn_area_r), .in_cnn_score(cnn_score_r),

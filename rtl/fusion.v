@@ -17,10 +17,13 @@
 // stable from then until done (epoch_tracker holds them: its input register and the layer-4
 // outputs). done is high for the one cycle after edge FUSION_LATENCY = 2 * COORD_BITS + 1, when
 // steps 2-4 have been applied; out_* hold the result until the next done. Do not start again before
-// done. Only the low PERIOD_BITS bits of the epoch id matter (the periodic request is a mask).
+// done. Only the low 16 bits of the epoch id matter (the periodic request is a mask).
+// The cfg_* inputs are run-time constants (docs/registers.md); they must not change before done.
 `default_nettype none
 module fusion (
     clk, rst, start, in_epoch,
+    cfg_gate_px_sq, cfg_confirm_count, cfg_cnn_score_q, cfg_near_area_px, cfg_cnn_period_far,
+    cfg_cnn_period_near, cfg_fusion_hold_max,
     in_snn_valid, in_snn_x, in_snn_y,
     in_cnn_valid, in_cnn_cx, in_cnn_cy, in_cnn_area, in_cnn_score,
     done, out_fused_valid, out_fused_x, out_fused_y, out_phase, out_cnn_request, out_suspect, out_lock
@@ -32,6 +35,14 @@ module fusion (
     input  wire                  rst;
     input  wire                  start;
     input  wire [31:0]           in_epoch;
+    // run-time constants (the active register set; reset values GATE_PX_SQ ... in snn_config.vh)
+    input  wire [31:0]           cfg_gate_px_sq;
+    input  wire [7:0]            cfg_confirm_count;
+    input  wire [SCORE_BITS:0]   cfg_cnn_score_q;
+    input  wire [31:0]           cfg_near_area_px;
+    input  wire [16:0]           cfg_cnn_period_far;   // powers of two <= 65536 (axil_regs refuses others)
+    input  wire [16:0]           cfg_cnn_period_near;
+    input  wire [15:0]           cfg_fusion_hold_max;
     input  wire                  in_snn_valid;
     input  wire [COORD_BITS-1:0] in_snn_x;
     input  wire [COORD_BITS-1:0] in_snn_y;
@@ -72,7 +83,7 @@ module fusion (
     assign out_lock = lock;
 
     // ---- step 1, applied on the start edge, and the operands of the one squared distance --------
-    localparam [SCORE_BITS:0] SCORE_Q = CNN_SCORE_Q[SCORE_BITS:0];
+    wire [SCORE_BITS:0] SCORE_Q = cfg_cnn_score_q;
     wire cnn_accept = in_cnn_valid && ({1'b0, in_cnn_score} > SCORE_Q);
     wire lock_n = in_cnn_valid ? cnn_accept : lock;
     wire [COORD_BITS-1:0] ref_x = lock_n ? (cnn_accept ? in_cnn_cx : cnn_x) : prev_x;
@@ -88,16 +99,18 @@ module fusion (
     );
 
     // ---- steps 2-4 (combinational from the state after step 1 and d2) --------------------------
-    localparam [D2_BITS-1:0] GATE = {{(D2_BITS - 32){1'b0}}, GATE_PX_SQ};
-    localparam [8:0]  CONFIRM = CONFIRM_COUNT[8:0];
-    localparam [15:0] HOLD_MAX = FUSION_HOLD_MAX[15:0];
-    localparam [31:0] NEAR_AREA = NEAR_AREA_PX;
-    localparam integer PERIOD_MAX = (CNN_PERIOD_NEAR > CNN_PERIOD_FAR) ? CNN_PERIOD_NEAR : CNN_PERIOD_FAR;
-    localparam integer PERIOD_BITS = (PERIOD_MAX <= 2) ? 1 : $clog2(PERIOD_MAX);
-    localparam integer MASK_NEAR_I = CNN_PERIOD_NEAR - 1;
-    localparam integer MASK_FAR_I = CNN_PERIOD_FAR - 1;
-    localparam [PERIOD_BITS-1:0] MASK_NEAR = MASK_NEAR_I[PERIOD_BITS-1:0];
-    localparam [PERIOD_BITS-1:0] MASK_FAR = MASK_FAR_I[PERIOD_BITS-1:0];
+    localparam integer PERIOD_BITS = 16;  // periods up to 65536: the request test is a 16-bit mask
+    wire [D2_BITS-1:0] GATE = {{(D2_BITS - 32){1'b0}}, cfg_gate_px_sq};
+    wire [8:0]  CONFIRM = {1'b0, cfg_confirm_count};
+    wire [15:0] HOLD_MAX = cfg_fusion_hold_max;
+    wire [31:0] NEAR_AREA = cfg_near_area_px;
+    // Waived (UNUSEDSIGNAL): bit 16 of period - 1 is 0 for every period <= 65536.
+    /* verilator lint_off UNUSEDSIGNAL */
+    wire [16:0] mask_near17 = cfg_cnn_period_near - 17'd1;
+    wire [16:0] mask_far17 = cfg_cnn_period_far - 17'd1;
+    /* verilator lint_on UNUSEDSIGNAL */
+    wire [PERIOD_BITS-1:0] MASK_NEAR = mask_near17[PERIOD_BITS-1:0];
+    wire [PERIOD_BITS-1:0] MASK_FAR = mask_far17[PERIOD_BITS-1:0];
     wire [PERIOD_BITS-1:0] epoch_lo = in_epoch[PERIOD_BITS-1:0];
     wire       in_gate = d2 <= GATE;
     wire       near = (AUTHORS_COMPAT != 0) || (prev_valid && in_gate);

@@ -13,9 +13,18 @@
 // byte for byte (byte 0 = bits 7:0, little-endian fields); the core waits while m_res_ready is low.
 // dbg_hist_rows / dbg_hist_cols hold the histograms of the last closed epoch until the next close
 // starts (valid at the result handshake). Status: free-running counters, see the port list.
+// Run-time configuration: the cfg_* inputs (docs/registers.md; snn_axil_top drives them from the
+// active register set of axil_regs, whose reset values are snn_config.vh's localparams). They must
+// change only while rst is high or at cfg_boundary, the clock of the result handshake: the closed
+// epoch used the old values for all its records and its whole close, the next epoch uses the new.
+// st_clear zeroes the status counters.
 `default_nettype none
 module snn_top (
     clk, rst,
+    cfg_epoch_mode, cfg_epoch_us, cfg_epoch_events, cfg_polarity, cfg_binary_map,
+    cfg_k_yaw, cfg_k_pitch, cfg_k_fwd_h, cfg_k_fwd_v, cfg_depth_lut,
+    cfg_jump_bins_sq, cfg_hold_count, cfg_gate_px_sq, cfg_confirm_count, cfg_cnn_score_q, cfg_near_area_px,
+    cfg_cnn_period_far, cfg_cnn_period_near, cfg_fusion_hold_max, cfg_boundary, st_clear,
     s_rec_valid, s_rec_ready, s_rec_data,
     dw_valid, dw_row, dw_cblk, dw_codes,
     m_res_valid, m_res_ready, m_res_data,
@@ -31,6 +40,27 @@ module snn_top (
     localparam integer NQ = DEPTH_LUT_N;
     input  wire                     clk;
     input  wire                     rst;
+    input  wire                     cfg_epoch_mode;    // 0 time, 1 count
+    input  wire [23:0]              cfg_epoch_us;
+    input  wire [23:0]              cfg_epoch_events;
+    input  wire [1:0]               cfg_polarity;      // bit 0 ON, bit 1 OFF events into layer 1
+    input  wire                     cfg_binary_map;    // used in a BINARY_MAP build only
+    input  wire [GAIN_BITS-2:0]     cfg_k_yaw;
+    input  wire [GAIN_BITS-2:0]     cfg_k_pitch;
+    input  wire [GAIN_BITS-2:0]     cfg_k_fwd_h;
+    input  wire [GAIN_BITS-2:0]     cfg_k_fwd_v;
+    input  wire [NQ*DEPTH_LUT_BITS-1:0] cfg_depth_lut;
+    input  wire [31:0]              cfg_jump_bins_sq;
+    input  wire [1:0]               cfg_hold_count;
+    input  wire [31:0]              cfg_gate_px_sq;
+    input  wire [7:0]               cfg_confirm_count;
+    input  wire [SCORE_BITS:0]      cfg_cnn_score_q;
+    input  wire [31:0]              cfg_near_area_px;
+    input  wire [16:0]              cfg_cnn_period_far;
+    input  wire [16:0]              cfg_cnn_period_near;
+    input  wire [15:0]              cfg_fusion_hold_max;
+    output wire                     cfg_boundary;      // epoch boundary: new cfg_* may be applied now
+    input  wire                     st_clear;          // zero the status counters
     input  wire                     s_rec_valid;
     output wire                     s_rec_ready;
     input  wire [REC_BITS-1:0]      s_rec_data;
@@ -82,7 +112,7 @@ module snn_top (
     localparam [2:0] S_INIT = 3'd0, S_INIT_WAIT = 3'd1, S_RUN = 3'd2, S_CLOSE = 3'd3, S_THR = 3'd4,
                      S_SCAN = 3'd5, S_TRK = 3'd6, S_OUT = 3'd7;
     reg [2:0]  state;
-    reg [32:0] epoch_end;       // time mode: (epoch + 1) * EPOCH_US
+    reg [32:0] epoch_start;     // time mode: start of the open epoch (sum of the closed epochs' lengths)
     reg [31:0] epoch_id;
     reg [31:0] n_l1;            // layer-1 events of the open epoch
     reg signed [31:0] sum_yaw, sum_pitch;
@@ -94,16 +124,18 @@ module snn_top (
     reg [31:0] close_t;         // count mode: t of the record that closes the epoch
     reg [31:0] close_cycles;
 
-    wire time_close = (EPOCH_MODE_COUNT == 0) && fifo_valid && ({1'b0, rec_t} >= epoch_end);
+    wire [32:0] epoch_end = epoch_start + {9'd0, cfg_epoch_us};
+    wire time_close = !cfg_epoch_mode && fifo_valid && ({1'b0, rec_t} >= epoch_end);
     wire pop = (state == S_RUN) && fifo_valid && !time_close;
     assign fifo_ready = pop;
 
     wire is_event = kind == KIND_EVENT;
     wire in_range = ({16'd0, lane0} < WIDTH) && ({16'd0, lane1} < HEIGHT);
-    wire pol_ok = lane2[0] ? (POLARITY_ON != 0) : (POLARITY_OFF != 0);
+    // authors_compat reads both polarities (its map rule): the polarity register is fixed there
+    wire pol_ok = (AUTHORS_COMPAT != 0) || (lane2[0] ? cfg_polarity[0] : cfg_polarity[1]);
     wire l1_event = pop && is_event && in_range && pol_ok;
-    wire count_close = (EPOCH_MODE_COUNT != 0) && pop &&
-                       ((kind == KIND_TICK) || (l1_event && (n_l1 + 1 == EPOCH_EVENTS)));
+    wire count_close = cfg_epoch_mode && pop &&
+                       ((kind == KIND_TICK) || (l1_event && (n_l1 + 1 == {8'd0, cfg_epoch_events})));
 
     // captured at the close
     reg [31:0] cap_epoch, cap_t_end, cap_n_l1;
@@ -138,7 +170,7 @@ module snn_top (
     always @(posedge clk) begin
         if (rst) begin
             state <= S_INIT;
-            epoch_end <= {1'b0, EPOCH_US[31:0]};
+            epoch_start <= 33'd0;
             epoch_id <= 32'd0;
             n_l1 <= 32'd0;
             sum_yaw <= 32'sd0;
@@ -190,7 +222,7 @@ module snn_top (
                 end
                 S_CLOSE: begin
                     cap_epoch <= epoch_id;
-                    cap_t_end <= (EPOCH_MODE_COUNT != 0) ? close_t : epoch_end[31:0];
+                    cap_t_end <= cfg_epoch_mode ? close_t : epoch_end[31:0];
                     cap_n_l1 <= n_l1;
                     speed_out <= speed;
                     cap_cnn <= cnn_pend;
@@ -211,19 +243,30 @@ module snn_top (
                 default: if (m_res_ready) begin  // S_OUT
                     state <= S_RUN;
                     epoch_id <= epoch_id + 1'b1;
-                    epoch_end <= epoch_end + EPOCH_US;
+                    epoch_start <= epoch_end;
                     st_epochs <= st_epochs + 1'b1;
                     st_epoch_end_cycles <= close_cycles + 1'b1;
                 end
             endcase
             if (state == S_RUN) close_cycles <= 32'd0;
             else close_cycles <= close_cycles + 1'b1;
+            if (st_clear) begin
+                st_events_invalid <= 32'd0;
+                st_cnn_overwritten <= 32'd0;
+                st_epochs <= 32'd0;
+                st_epoch_end_cycles <= 32'd0;
+            end
         end
     end
+    assign cfg_boundary = (state == S_OUT) && m_res_ready;
 
     // input counters (the write side of the FIFO)
     always @(posedge clk) begin
         if (rst) begin
+            st_events_in <= 32'd0;
+            st_events_dropped <= 32'd0;
+            st_records_dropped <= 32'd0;
+        end else if (st_clear) begin
             st_events_in <= 32'd0;
             st_events_dropped <= 32'd0;
             st_records_dropped <= 32'd0;
@@ -330,8 +373,10 @@ module snn_top (
                     new_bit = 1'b1;
                 end
             end
-            assign ev_go = go_r;
-            assign ev_dec = dec_r;
+            // authors_compat needs the map (its -1 rule): there it is always on
+            wire bm_on = cfg_binary_map || (AUTHORS_COMPAT != 0);
+            assign ev_go = !bm_on || go_r;
+            assign ev_dec = bm_on && dec_r;
             genvar sb, sl;
             for (sb = 0; sb < BR; sb = sb + 1) begin : g_bank
                 localparam [LI_BITS-1:0] SBI = sb;
@@ -346,7 +391,7 @@ module snn_top (
                     localparam [LI_BITS-1:0] SLI = sl;
                     assign nxt[sl] = (d2_mc == SLI) ? new_bit : cur[sl];
                 end
-                wire ev_we = d2_valid && go_r && (d2_mr == SBI);
+                wire ev_we = d2_valid && bm_on && go_r && (d2_mr == SBI);
                 wire we = ev_we || clr_we;
                 always @(posedge clk) begin
                     if (we) smem[clr_we ? clr_addr : d2_word] <= clr_we ? {BC{1'b0}} : nxt;
@@ -360,6 +405,7 @@ module snn_top (
         end else begin : g_count
             assign ev_go = 1'b1;
             assign ev_dec = 1'b0;
+            wire unused_bm = cfg_binary_map;  // no seen-bit memory in this build
         end
     endgenerate
 
@@ -390,6 +436,8 @@ module snn_top (
     // ---- thresholds, scan, tracker -----------------------------------------------------------
     threshold_unit u_thr (
         .clk(clk), .rst(rst), .start(state == S_CLOSE),
+        .cfg_k_yaw(cfg_k_yaw), .cfg_k_pitch(cfg_k_pitch), .cfg_k_fwd_h(cfg_k_fwd_h), .cfg_k_fwd_v(cfg_k_fwd_v),
+        .cfg_depth_lut(cfg_depth_lut),
         .sum_yaw(sum_yaw), .sum_pitch(sum_pitch), .n_imu(n_imu), .speed(speed),
         .done(thr_done), .mean_yaw(mean_yaw), .mean_pitch(mean_pitch), .f_v(f_v), .f_h(f_h),
         .thv_flat(thv_flat), .thh_flat(thh_flat)
@@ -421,6 +469,10 @@ module snn_top (
 
     epoch_tracker u_trk (
         .clk(clk), .rst(rst),
+        .cfg_jump_bins_sq(cfg_jump_bins_sq), .cfg_hold_count(cfg_hold_count), .cfg_gate_px_sq(cfg_gate_px_sq),
+        .cfg_confirm_count(cfg_confirm_count), .cfg_cnn_score_q(cfg_cnn_score_q),
+        .cfg_near_area_px(cfg_near_area_px), .cfg_cnn_period_far(cfg_cnn_period_far),
+        .cfg_cnn_period_near(cfg_cnn_period_near), .cfg_fusion_hold_max(cfg_fusion_hold_max),
         .in_valid(state == S_SCAN && scan_done && trk_in_ready), .in_ready(trk_in_ready), .in_epoch(cap_epoch),
         .in_l3_valid(l3_valid), .in_l3_row_bin(best_row), .in_l3_col_bin(best_col),
         .in_l3_x(l3_x), .in_l3_y(l3_y),

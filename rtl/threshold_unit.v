@@ -8,9 +8,12 @@
 // COUNTER_MAX (a count of at most COUNTER_MAX exceeds theta iff it exceeds the clipped value), so the
 // scan needs a 16-entry table per direction, not a per-pixel exponential. Fixed latency:
 // done pulses THR_LATENCY = 43 edges after the start edge, independent of the data.
+// The gains cfg_k_* and the depth-term table cfg_depth_lut are run-time inputs (the active register
+// set of axil_regs, constant during a close); snn_config.vh's K_* and DEPTH_LUT_FLAT are their resets.
 `default_nettype none
 module threshold_unit (
     clk, rst, start,
+    cfg_k_yaw, cfg_k_pitch, cfg_k_fwd_h, cfg_k_fwd_v, cfg_depth_lut,
     sum_yaw, sum_pitch, n_imu, speed,
     done, mean_yaw, mean_pitch, f_v, f_h, thv_flat, thh_flat
 );
@@ -20,6 +23,11 @@ module threshold_unit (
     input  wire               clk;
     input  wire               rst;
     input  wire               start;
+    input  wire [GAIN_BITS-2:0] cfg_k_yaw;
+    input  wire [GAIN_BITS-2:0] cfg_k_pitch;
+    input  wire [GAIN_BITS-2:0] cfg_k_fwd_h;
+    input  wire [GAIN_BITS-2:0] cfg_k_fwd_v;
+    input  wire [NQ*DEPTH_LUT_BITS-1:0] cfg_depth_lut;  // entry q in bits q*DEPTH_LUT_BITS +: DEPTH_LUT_BITS
     input  wire signed [31:0] sum_yaw;
     input  wire signed [31:0] sum_pitch;
     input  wire [31:0]        n_imu;
@@ -60,18 +68,18 @@ module threshold_unit (
 
     always @* begin
         case (cnt[1:0])
-            2'd0: begin mul_k = K_YAW[23:0];   mul_x = mean_yaw;   end
-            2'd1: begin mul_k = K_FWD_H[23:0]; mul_x = spd_r;      end
-            2'd2: begin mul_k = K_PITCH[23:0]; mul_x = mean_pitch; end
-            default: begin mul_k = K_FWD_V[23:0]; mul_x = spd_r;   end
+            2'd0: begin mul_k = {1'b0, cfg_k_yaw};   mul_x = mean_yaw;   end
+            2'd1: begin mul_k = {1'b0, cfg_k_fwd_h}; mul_x = spd_r;      end
+            2'd2: begin mul_k = {1'b0, cfg_k_pitch}; mul_x = mean_pitch; end
+            default: begin mul_k = {1'b0, cfg_k_fwd_v}; mul_x = spd_r;   end
         endcase
     end
 
     /* verilator lint_off UNUSEDSIGNAL */
-    function automatic [CB-1:0] theta(input [15:0] f, input integer q);
+    function automatic [CB-1:0] theta(input [15:0] f, input [DEPTH_LUT_BITS-1:0] term);
         reg [16:0] s;
         begin
-            s = {1'b0, f} + {8'd0, DEPTH_LUT_FLAT[q*DEPTH_LUT_BITS +: DEPTH_LUT_BITS]};
+            s = {1'b0, f} + {{(17 - DEPTH_LUT_BITS){1'b0}}, term};
             theta = ({23'd0, s[16:8]} >= COUNTER_MAX) ? COUNTER_MAX[CB-1:0] : s[8+CB-1:8];
         end
     endfunction
@@ -143,8 +151,8 @@ module threshold_unit (
                         cnt <= 6'd1;
                     end else begin
                         for (q = 0; q < NQ; q = q + 1) begin
-                            thv_flat[q*CB +: CB] <= theta(f_v, q);
-                            thh_flat[q*CB +: CB] <= theta(f_h, q);
+                            thv_flat[q*CB +: CB] <= theta(f_v, cfg_depth_lut[q*DEPTH_LUT_BITS +: DEPTH_LUT_BITS]);
+                            thh_flat[q*CB +: CB] <= theta(f_h, cfg_depth_lut[q*DEPTH_LUT_BITS +: DEPTH_LUT_BITS]);
                         end
                         done <= 1'b1;
                         state <= S_IDLE;

@@ -23,6 +23,8 @@ import tempfile
 from pathlib import Path
 
 REPO = Path(__file__).resolve().parents[1]
+# the top users deploy: snn_top behind its AXI4-Lite register block (rtl/snn_axil_top.v)
+DEFAULT_TOP = "snn_axil_top"
 
 # xc7z035 programmable logic (AMD DS190, Zynq-7000 overview: Z-7035)
 DEVICE = "xc7z035"
@@ -108,7 +110,7 @@ def yosys_script(files: list[Path], includes: list[Path], top: str, stat_json: P
     )
 
 
-def run(top: str = "snn_top", out: Path = REPO / "build" / "synth", rtl: Path = REPO / "rtl",
+def run(top: str = DEFAULT_TOP, out: Path = REPO / "build" / "synth", rtl: Path = REPO / "rtl",
         include: Path | None = None, files: list[Path] | None = None, quiet: bool = False) -> dict:
     """Synthesise `top`, write util.json / util.md / yosys.log / stat.json into `out`; returns util.json.
 
@@ -160,7 +162,7 @@ def run(top: str = "snn_top", out: Path = REPO / "build" / "synth", rtl: Path = 
 
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--top", default="snn_top", help="top module [snn_top]")
+    ap.add_argument("--top", default=DEFAULT_TOP, help=f"top module [{DEFAULT_TOP}]")
     ap.add_argument("--out", type=Path, default=REPO / "build" / "synth", help="output folder [build/synth]")
     ap.add_argument("--rtl", type=Path, default=REPO / "rtl", help="folder of the *.v files [rtl/]")
     ap.add_argument("--include", type=Path, default=None, help="folder of snn_config.vh [RTL/generated]")

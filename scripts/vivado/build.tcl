@@ -5,9 +5,10 @@
 #
 # Reads every rtl/*.v with rtl/generated on the include path (run `python -m pymodel gen` first),
 # constrains the one clock `clk` to <period_ns>, runs synth_design, opt/place/phys_opt/route, and
-# writes utilization, timing summary and a checkpoint into <out_dir>. The design has no pin
-# assignment (the ports of snn_top are an on-chip stream interface meant to face an AXI wrapper
-# in a block design), so it is implemented out of context (-mode out_of_context) and no bitstream
+# writes utilization, timing summary and a checkpoint into <out_dir>. The default top is
+# snn_axil_top (snn_top + the AXI4-Lite register block axil_regs, docs/registers.md). The design has
+# no pin assignment (its ports are an AXI4-Lite slave and on-chip record / result streams meant to
+# face the PS and a DMA in a block design), so it is implemented out of context (-mode out_of_context) and no bitstream
 # is written; the figures to compare with the paper are the utilization and the worst slack.
 
 if {[llength $argv] < 3} {
@@ -17,7 +18,7 @@ if {[llength $argv] < 3} {
 set repo      [file normalize [lindex $argv 0]]
 set out_dir   [file normalize [lindex $argv 1]]
 set period_ns [lindex $argv 2]
-set top       [expr {[llength $argv] > 3 ? [lindex $argv 3] : "snn_top"}]
+set top       [expr {[llength $argv] > 3 ? [lindex $argv 3] : "snn_axil_top"}]
 set part      [expr {[llength $argv] > 4 ? [lindex $argv 4] : "xc7z035fbg767-1"}]
 
 if {[llength [get_parts -quiet $part]] == 0} {

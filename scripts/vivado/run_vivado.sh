@@ -1,12 +1,12 @@
 #!/usr/bin/env bash
 # Vivado implementation of the RTL at the paper's 12 ns clock and a 5 ns stretch target.
 # UNTESTED HERE: the project's machine has no Vivado. Usage (from anywhere):
-#   bash scripts/vivado/run_vivado.sh [--top snn_top] [--part xc7z035fbg767-1] [--out build/vivado] [--periods "12 5"]
+#   bash scripts/vivado/run_vivado.sh [--top snn_axil_top] [--part xc7z035fbg767-1] [--out build/vivado] [--periods "12 5"]
 # Each period gets its own folder build/vivado/<period>ns with utilization and timing reports.
 set -euo pipefail
 here="$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)"
 repo="$(cd "$here/../.." && pwd)"
-top="snn_top"
+top="snn_axil_top"
 part="xc7z035fbg767-1"
 out="$repo/build/vivado"
 periods="12 5"

@@ -19,6 +19,7 @@ from pathlib import Path
 from cocotb_tools.check_results import get_results
 from cocotb_tools.runner import get_runner
 
+from pymodel import regmap
 from pymodel.config import SnnConfig
 from pymodel.gen import emit_verilog, write_text_atomic
 
@@ -43,13 +44,15 @@ def cfg_tag(cfg: SnnConfig) -> str:
     Hashing the emitted snn_config.vh, not only the configuration, means a change in pymodel/gen.py
     gets a fresh build: the simulators' up-to-date checks look at the .v files only.
     """
-    return "cfg_" + hashlib.sha1(emit_verilog(cfg).encode()).hexdigest()[:10]
+    text = emit_verilog(cfg) + regmap.emit_verilog(cfg)
+    return "cfg_" + hashlib.sha1(text.encode()).hexdigest()[:10]
 
 
 def include_dir(block: str, cfg: SnnConfig) -> Path:
-    """Emit snn_config.vh for cfg under build/verif/<block>/<cfg>/include and return that folder."""
+    """Emit snn_config.vh and snn_regs.vh for cfg under build/verif/<block>/<cfg>/include; returns it."""
     inc = BUILD / block / cfg_tag(cfg) / "include"
     write_text_atomic(inc / "snn_config.vh", emit_verilog(cfg))
+    write_text_atomic(inc / "snn_regs.vh", regmap.emit_verilog(cfg))
     return inc
 
 

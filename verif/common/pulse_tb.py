@@ -17,6 +17,7 @@ import cocotb
 from cocotb.clock import Clock
 from cocotb.triggers import Event, ReadOnly, RisingEdge
 
+from verif.common.cfg_ports import drive_cfg_ports
 from verif.common.tracker_golden import Scoreboard
 
 IDLE_PATTERNS: dict[str, Sequence[int]] = {
@@ -25,11 +26,13 @@ IDLE_PATTERNS: dict[str, Sequence[int]] = {
 }
 
 
-async def start_clock_and_reset(dut: Any, inputs: Iterable[str]) -> None:
-    """10 ns clock, every named input at 0, synchronous reset for 3 cycles."""
+async def start_clock_and_reset(dut: Any, inputs: Iterable[str], cfg: Any = None) -> None:
+    """10 ns clock, every named input at 0, the cfg_* ports from `cfg`, synchronous reset for 3 cycles."""
     cocotb.start_soon(Clock(dut.clk, 10, unit="ns").start())
     for name in inputs:
         getattr(dut, name).value = 0
+    if cfg is not None:
+        drive_cfg_ports(dut, cfg)
     dut.rst.value = 1
     for _ in range(3):
         await RisingEdge(dut.clk)

@@ -57,7 +57,7 @@ async def run_case(dut):
         return {"snn_valid": int(d.out_valid.value), "snn_x": int(d.out_x.value),
                 "snn_y": int(d.out_y.value), "jump": int(d.out_jump.value)}
 
-    await start_clock_and_reset(dut, INPUTS)
+    await start_clock_and_reset(dut, INPUTS, cfg)
     lat = await run_transactions(dut, epochs, drive, read, sb, start="start", done="done",
                                  idle=IDLE_PATTERNS[os.environ.get("TRACKER_IDLE", "none")])
     want = l4_latency(cfg)

@@ -71,7 +71,7 @@ async def run_case(dut):
                  "phase", "cnn_request", "suspect", "lock")
         return {n: int(getattr(d, f"out_{n}").value) for n in names}
 
-    await start_clock_and_reset(dut, INPUTS)
+    await start_clock_and_reset(dut, INPUTS, cfg)
     assert int(dut.in_ready.value) == 1, "in_ready low after reset"
     lat = await run_transactions(dut, epochs, drive, read, sb, start="in_valid", done="out_valid",
                                  ready="in_ready", idle=IDLE_PATTERNS[os.environ.get("TRACKER_IDLE", "none")])

@@ -69,7 +69,7 @@ async def run_case(dut):
                 "cnn_request": int(d.out_cnn_request.value), "suspect": int(d.out_suspect.value),
                 "lock": int(d.out_lock.value)}
 
-    await start_clock_and_reset(dut, INPUTS)
+    await start_clock_and_reset(dut, INPUTS, cfg)
     lat = await run_transactions(dut, inputs, drive, read, sb, start="start", done="done",
                                  idle=IDLE_PATTERNS[os.environ.get("TRACKER_IDLE", "none")])
     want = fusion_latency(len(dut.in_snn_x))

@@ -29,6 +29,7 @@ from pymodel.config import RecordKind
 from pymodel.snn import fifo_model
 from pymodel.snn.records import tick_records
 from pymodel.snn.vectors import read_vectors
+from verif.common.cfg_ports import drive_cfg_ports
 from verif.common.snn_io import compare_epoch, decode_hist, decode_result, depth_beats, pack_records
 
 IDLE_PATTERN = [1, 1, 0, 1, 0, 0, 1, 1, 1, 0]  # 1 = offer a record this clock
@@ -73,6 +74,7 @@ class RecordDriver:
         self.accept_edges: list[int] = []
         self.last_accept = -10
         self.valid_driven = False
+        self.hold_t: int | None = None  # if set, offer no record with t >= hold_t (a test pauses here)
 
     def _plan(self, vec) -> list[tuple[str, object]]:
         """The input sequence: ("rec", value) and ("depth", map index) steps."""
@@ -123,6 +125,8 @@ class RecordDriver:
                 self.beat_pos = 0
                 self._beat()
             return
+        if self.hold_t is not None and (arg >> 3) & 0xFFFFFFFF >= self.hold_t:
+            return
         # a host with flow control: offer only when the FIFO surely has room on the next edge
         # (level is the count before the last edge; at most one record was added since)
         if int(dut.st_fifo_level.value) <= self.cfg.fifo_depth - 2 and next(self.pattern):
@@ -141,10 +145,15 @@ class RecordDriver:
 
 
 class ResultMonitor:
-    """Turns result handshakes into (epoch record, row histogram, column histogram, edge)."""
+    """Turns result handshakes into (epoch record, row histogram, column histogram, edge).
 
-    def __init__(self, dut, cfg, ready: Iterator[int]):
+    `core` is the snn_top instance whose st_epoch_end_cycles is read (the DUT itself, or the core
+    inside snn_axil_top, where the counter is a register).
+    """
+
+    def __init__(self, dut, cfg, ready: Iterator[int], core=None):
         self.dut, self.cfg, self.ready = dut, cfg, ready
+        self.core = dut if core is None else core
         self.items: list[tuple[np.void, np.ndarray, np.ndarray, int]] = []
         self.close_cycles: list[int] = []
         self._pending_cycles = False
@@ -153,7 +162,7 @@ class ResultMonitor:
     def step(self, edge: int) -> None:
         dut = self.dut
         if self._pending_cycles:
-            self.close_cycles.append(int(dut.st_epoch_end_cycles.value))
+            self.close_cycles.append(int(self.core.st_epoch_end_cycles.value))
             self._pending_cycles = False
         if self._ready and int(dut.m_res_valid.value):
             got = decode_result(int(dut.m_res_data.value))
@@ -167,10 +176,14 @@ class ResultMonitor:
             self._ready = r
 
 
-async def _reset(dut) -> None:
+async def _reset(dut, cfg) -> None:
+    """Clock, idle inputs, the cfg_* ports of a bare snn_top from `cfg`, 3 clocks of reset."""
     cocotb.start_soon(Clock(dut.clk, 10, unit="ns").start())
     for name in ("s_rec_valid", "s_rec_data", "dw_valid", "dw_row", "dw_cblk", "dw_codes", "m_res_ready"):
         getattr(dut, name).value = 0
+    if hasattr(dut, "st_clear"):
+        dut.st_clear.value = 0
+    drive_cfg_ports(dut, cfg)
     dut.rst.value = 1
     for _ in range(3):
         await RisingEdge(dut.clk)
@@ -188,14 +201,23 @@ async def _wait_init(dut, cfg) -> int:
 @cocotb.test()
 async def run_vectors(dut):
     vec = read_vectors(os.environ["SNN_VECTORS"])
+    await _reset(dut, vec.config)
+    await stream_and_check(dut, dut, vec)
+
+
+async def stream_and_check(dut, core, vec) -> None:
+    """Stream the vector directory into `dut` (after reset) and check every epoch and status counter.
+
+    `core` is the snn_top whose status counters are read (dut itself, or snn_axil_top's u_core).
+    Environment: SNN_MODE, SNN_SEED, SNN_CORRUPT (module docstring).
+    """
     cfg = vec.config
     mode = os.environ.get("SNN_MODE", "ready")
     seed = int(os.environ.get("SNN_SEED", "0"))
     rng = random.Random(seed)
-    await _reset(dut)
     init = await _wait_init(dut, cfg)
-    assert int(dut.st_block_rows.value) == fifo_model.geometry(cfg)["br"], "BR of RTL and model differ"
-    assert int(dut.st_block_cols.value) == fifo_model.geometry(cfg)["bc"], "BC of RTL and model differ"
+    assert int(core.st_block_rows.value) == fifo_model.geometry(cfg)["br"], "BR of RTL and model differ"
+    assert int(core.st_block_cols.value) == fifo_model.geometry(cfg)["bc"], "BC of RTL and model differ"
     dut._log.info("init clear took %d edges (model %d)", init, fifo_model.init_cycles(cfg))
 
     drop_mode = vec.arrival is not None
@@ -208,7 +230,7 @@ async def run_vectors(dut):
         in_pat = iter(lambda: int(rng.random() < 0.7), 2)
         ready_pat = iter(lambda: int(rng.random() < 0.5), 2)
     sb = Scoreboard(vec, os.environ.get("SNN_CORRUPT") == "1")
-    mon = ResultMonitor(dut, cfg, ready_pat)
+    mon = ResultMonitor(dut, cfg, ready_pat, core)
     edge = 0
     if drop_mode:
         await _drive_arrivals(dut, vec, mon)
@@ -267,18 +289,18 @@ async def run_vectors(dut):
                 json.dump(metrics, f)
     n_ev = int(np.count_nonzero(vec.records["kind"] == RecordKind.EVENT))
     if not drop_mode:
-        if int(dut.st_events_in.value) != n_ev or int(dut.st_records_dropped.value) != 0:
-            sb.errors.append(f"status: events_in {int(dut.st_events_in.value)} (want {n_ev}), "
-                             f"dropped {int(dut.st_records_dropped.value)} (want 0)")
+        if int(core.st_events_in.value) != n_ev or int(core.st_records_dropped.value) != 0:
+            sb.errors.append(f"status: events_in {int(core.st_events_in.value)} (want {n_ev}), "
+                             f"dropped {int(core.st_records_dropped.value)} (want 0)")
     else:
         want = vec.manifest["meta"]["dropped_by_kind"]
-        got_ev = int(dut.st_events_dropped.value)
-        got_all = int(dut.st_records_dropped.value)
+        got_ev = int(core.st_events_dropped.value)
+        got_all = int(core.st_records_dropped.value)
         if got_ev != want["event"] or got_all != sum(want.values()):
             sb.errors.append(f"drops: events {got_ev}, all {got_all}; model {want}")
         dut._log.info("dropped %d records (%d events), model %s", got_all, got_ev, want)
-    if int(dut.st_epochs.value) != len(vec.epochs):
-        sb.errors.append(f"status: {int(dut.st_epochs.value)} epochs, want {len(vec.epochs)}")
+    if int(core.st_epochs.value) != len(vec.epochs):
+        sb.errors.append(f"status: {int(core.st_epochs.value)} epochs, want {len(vec.epochs)}")
 
     for msg in sb.errors[:20]:
         dut._log.error(msg)

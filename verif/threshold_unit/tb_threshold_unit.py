@@ -17,6 +17,7 @@ from cocotb.triggers import RisingEdge
 from pymodel.gen import load_config
 from pymodel.snn.fifo_model import THR_LATENCY
 from pymodel.snn.thresholds import f_values, trunc_div
+from verif.common.cfg_ports import drive_cfg_ports
 
 
 def s16(v: int) -> int:
@@ -30,6 +31,7 @@ async def random_epochs(dut):
     cocotb.start_soon(Clock(dut.clk, 10, unit="ns").start())
     for name in ("start", "sum_yaw", "sum_pitch", "n_imu", "speed"):
         getattr(dut, name).value = 0
+    assert len(drive_cfg_ports(dut, cfg)) == 5, "threshold_unit: gains and depth LUT ports"
     dut.rst.value = 1
     await RisingEdge(dut.clk)
     dut.rst.value = 0
