@@ -86,7 +86,7 @@ vivado: setup ## Vivado implementation flow (needs vivado on PATH; untested here
 	bash scripts/vivado/run_vivado.sh
 
 train-cnn: setup ## generate a dataset with the simulator, train and evaluate the CNN detectors
-	$(PY) -m pymodel cnn train-all --out $(BUILD)/cnn --jobs 3
+	$(PY) -m pymodel cnn train-all --out $(BUILD)/cnn --jobs 2
 
 clean: ## remove build outputs (keeps the venv)
 	rm -rf $(BUILD)/sim $(BUILD)/vectors $(BUILD)/synth $(BUILD)/hls $(BUILD)/verif rtl/generated hls_cpp/generated

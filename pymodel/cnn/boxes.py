@@ -53,10 +53,33 @@ def encode_targets(
     return torch.from_numpy(heat), torch.from_numpy(reg), torch.from_numpy(mask)
 
 
+def giou_loss(out: torch.Tensor, reg: torch.Tensor, mask: torch.Tensor) -> torch.Tensor:
+    """Sum over centre cells of ``1 - GIoU`` between the decoded and the target box (stride units).
+
+    The L1 on log size treats a 10 % error alike on every box; AP50 counts IoU, which this term
+    optimises directly (offset and size errors together).
+    """
+    m = mask[:, 0] > 0
+    if not bool(m.any()):
+        return out.sum() * 0.0
+    po = torch.sigmoid(out[:, 1:3]).permute(0, 2, 3, 1)[m]
+    ps = torch.exp(out[:, 3:5].clamp(*LOG_SIZE_CLAMP)).permute(0, 2, 3, 1)[m]
+    to = reg[:, 0:2].permute(0, 2, 3, 1)[m]
+    ts = torch.exp(reg[:, 2:4]).permute(0, 2, 3, 1)[m]
+    p0, p1 = po - ps / 2, po + ps / 2
+    t0, t1 = to - ts / 2, to + ts / 2
+    inter = (torch.minimum(p1, t1) - torch.maximum(p0, t0)).clamp(min=0).prod(1)
+    union = ps.prod(1) + ts.prod(1) - inter
+    hull = (torch.maximum(p1, t1) - torch.minimum(p0, t0)).prod(1)
+    giou = inter / union - (hull - union) / hull
+    return (1 - giou).sum()
+
+
 def detection_loss(
-    out: torch.Tensor, heat: torch.Tensor, reg: torch.Tensor, mask: torch.Tensor
+    out: torch.Tensor, heat: torch.Tensor, reg: torch.Tensor, mask: torch.Tensor, giou_weight: float = 0.0
 ) -> tuple[torch.Tensor, dict[str, float]]:
-    """CenterNet loss: penalty-reduced focal loss on the heat map, L1 on offset and log size.
+    """CenterNet loss: penalty-reduced focal loss on the heat map, L1 on offset and log size, and
+    (``giou_weight`` > 0) a GIoU term on the decoded box.
 
     Normalised by the number of objects (at least 1, so frames without a drone still teach
     the negatives).
@@ -73,7 +96,12 @@ def detection_loss(
     l_off = (F.l1_loss(off, reg[:, 0:2], reduction="none") * mask).sum() / n_obj
     l_size = (F.l1_loss(out[:, 3:5], reg[:, 2:4], reduction="none") * mask).sum() / n_obj
     total = focal + l_off + l_size
-    return total, {"focal": float(focal.detach()), "offset": float(l_off.detach()), "size": float(l_size.detach())}
+    parts = {"focal": float(focal.detach()), "offset": float(l_off.detach()), "size": float(l_size.detach())}
+    if giou_weight > 0:
+        l_giou = giou_loss(out, reg, mask) / n_obj
+        total = total + giou_weight * l_giou
+        parts["giou"] = float(l_giou.detach())
+    return total, parts
 
 
 def decode(

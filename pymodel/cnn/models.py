@@ -183,7 +183,7 @@ VARIANTS: dict[str, VariantSpec] = {
         VariantSpec("googlenet_yolo", "GoogLeNet inception modules + single-shot YOLO-style grid head",
                     GoogLeNetYolo, (240, 320)),
         VariantSpec("resnet_retina", "ResNet basic blocks + RetinaNet-style heavy head (two towers)",
-                    ResNetRetina, (360, 480)),
+                    ResNetRetina, (480, 640)),
     )
 }
 

@@ -40,11 +40,14 @@ DATASETS: dict[str, SetSpec] = {
 }
 FRAME_W, FRAME_H = 640, 480
 
-# Per-variant training length: the small network gets more epochs for the same wall time.
+# Per-variant training length: the small network gets more epochs for the same wall time. All use
+# whole-box object crops, scale jitter (30 % of crops downscaled by up to 2x, and boxes too large
+# for the crop always) and the GIoU term: see train.py.
+_RECIPE = {"whole_box": True, "scale_p": 0.3, "scale_min": 0.5, "giou_weight": 1.0}
 TRAIN_CONFIGS: dict[str, TrainConfig] = {
-    "squeezenet_yolo": TrainConfig(epochs=18),
-    "googlenet_yolo": TrainConfig(epochs=9),
-    "resnet_retina": TrainConfig(epochs=5),
+    "squeezenet_yolo": TrainConfig(epochs=60, **_RECIPE),
+    "googlenet_yolo": TrainConfig(epochs=45, **_RECIPE),
+    "resnet_retina": TrainConfig(epochs=40, **_RECIPE),
 }
 CHECK_AP50_TOLERANCE = 0.03  # the test's tolerance on the check-set AP50 (rendering may differ slightly)
 
@@ -109,6 +112,11 @@ def _train_job(args: tuple[str, dict[str, Path], Path, TrainConfig, bool, bool])
                 k: asdict(v) for k, v in DATASETS.items()}:
             return meta  # same settings and data: keep the trained checkpoint
     return train_variant(variant, paths, out_dir, cfg, progress)
+
+
+def _cost(variant: str, cfg: TrainConfig) -> float:
+    """Relative training cost, to schedule the longest run first."""
+    return latency.macs(variant) / (VARIANTS[variant].input_hw[0] * VARIANTS[variant].input_hw[1]) * cfg.epochs
 
 
 def finish_record(variant: str, out_dir: Path, rec: dict[str, Any]) -> dict[str, Any]:
@@ -186,7 +194,7 @@ def model_card(records: list[dict[str, Any]]) -> str:
         lines.append(
             f"- `{r['variant']}` ({r['family']}): {t['n_frames']} frames, {c['epochs']} epochs, batch "
             f"{c['batch_size']}, AdamW lr {c['lr']} (warm-up + cosine), weight decay {c['weight_decay']}, "
-            f"seed {c['seed']}, {c['threads']} threads; {t['seconds'] / 60:.1f} min; final epoch loss "
+            f"seed {c['seed']}, {c['threads']} threads; {_recipe(c)}; {t['seconds'] / 60:.1f} min; final epoch loss "
             f"{t['epoch_loss'][-1]:.3f}; weights {r['weights_bytes'] / 1e6:.2f} MB.")
     loads = ", ".join(f"{r['variant']} {r.get('load_avg_1min', float('nan')):.1f}" for r in records)
     lines += ["", f"Machine: {r0['machine']}. The machine was shared with other jobs: 1-minute load average",
@@ -198,6 +206,20 @@ def model_card(records: list[dict[str, Any]]) -> str:
               "- Bit-identical retraining holds for the same thread count and CPU kind.",
               ""]
     return "\n".join(lines)
+
+
+def _recipe(c: dict[str, Any]) -> str:
+    """The crop and augmentation settings of a training config, in words (older records lack some)."""
+    crop = c.get("crop_hw")
+    parts = [f"crops {crop[1]}x{crop[0]} of the input" if crop else "whole frames",
+             f"{c.get('object_crop_p', 0.7):.0%} around a drone" + (" (whole box)" if c.get("whole_box") else "")]
+    if c.get("scale_min", 1.0) < 1.0:
+        parts.append(f"scale jitter {c['scale_min']}-1 on {c.get('scale_p', 0.0):.0%} of crops")
+    parts.append(f"flip p {c.get('flip_p', 0.5)}, contrast +-{c.get('contrast', 0.25)}, "
+                 f"brightness +-{c.get('brightness', 20.0)}")
+    if c.get("giou_weight", 0.0) > 0:
+        parts.append(f"GIoU loss weight {c['giou_weight']}")
+    return ", ".join(parts)
 
 
 def _write_atomic(path: Path, text: str) -> None:
@@ -230,8 +252,11 @@ def train_all(out_dir: str | os.PathLike, variants: list[str] | None = None, shi
             cfg = replace(cfg, epochs=max(1, round(cfg.epochs * epochs_scale)))
         job_args.append((v, paths, out, cfg, progress, reuse))
     if jobs > 1 and len(job_args) > 1:
+        # longest job first (input pixels x epochs), so the short ones fill the other process
+        order = sorted(range(len(job_args)), key=lambda k: -_cost(job_args[k][0], job_args[k][3]))
         with mp.get_context("spawn").Pool(min(jobs, len(job_args))) as pool:
-            trained = pool.map(_train_job, job_args)
+            done = pool.map(_train_job, [job_args[k] for k in order], chunksize=1)
+        trained = [done[order.index(k)] for k in range(len(job_args))]
     else:
         trained = [_train_job(a) for a in job_args]
     records = []

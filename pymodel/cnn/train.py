@@ -11,11 +11,15 @@ input sizes that far (few-pixel) drones need within the CPU budget. ``object_cro
 of frames with a drone are placed so that a drone centre lies inside; the rest are uniform (they
 supply the background negatives). Boxes are clipped to the crop; a box whose centre falls outside
 is dropped from that crop (it is then partly visible at the border, as prey at the frame edge are).
+With ``whole_box`` an object crop holds the drone's whole box when it fits, and with scale jitter
+(``scale_p``, ``scale_min``) a crop may be cut larger and downscaled with the inference's area
+filter; a box too large for the crop is always shrunk that way, so no size target is learnt from a
+box that the crop clipped. Both default to off (the old behaviour and random draws).
 
 Augmentation, drawn per sample from the seeded generator: horizontal flip (p = 0.5) and a
 brightness / contrast jitter (x' = c (x - m) + m + b, c in [0.75, 1.25], b in [-20, 20] levels),
 which widens the simulator's lighting range. Scale variety comes from the simulator's varied prey
-distances (log-uniform 1.5-40 m).
+distances (log-uniform 1.5-40 m) and the optional scale jitter.
 """
 
 from __future__ import annotations
@@ -25,6 +29,7 @@ import time
 from dataclasses import asdict, dataclass
 from typing import Any
 
+import cv2
 import numpy as np
 import torch
 from tqdm import tqdm
@@ -51,6 +56,10 @@ class TrainConfig:
     brightness: float = 20.0
     crop_hw: tuple[int, int] | None = (128, 160)  # train on crops of the network-size frame (None: whole)
     object_crop_p: float = 0.7  # share of crops placed to contain a drone centre (when the frame has one)
+    whole_box: bool = False  # object crops hold the whole box when it fits (no clipped size targets)
+    scale_p: float = 0.0  # share of crops cut larger and downscaled (scale jitter) ...
+    scale_min: float = 1.0  # ... by a factor log-uniform in [scale_min, 1]; also shrinks boxes too big to fit
+    giou_weight: float = 0.0  # weight of the GIoU term of the loss (0: CenterNet L1 terms only)
 
 
 def seed_everything(seed: int, threads: int) -> None:
@@ -60,11 +69,19 @@ def seed_everything(seed: int, threads: int) -> None:
 
 
 def crop_offset(hw: tuple[int, int], crop: tuple[int, int], boxes: np.ndarray, rng: np.random.Generator,
-                object_p: float) -> tuple[int, int]:
-    """Top-left ``(y0, x0)`` of a crop: around a random drone centre with probability ``object_p``."""
+                object_p: float, whole_box: bool = False) -> tuple[int, int]:
+    """Top-left ``(y0, x0)`` of a crop: around a random drone centre with probability ``object_p``.
+
+    With ``whole_box`` the crop holds that drone's whole box when it fits (else its centre only).
+    """
     (h, w), (ch, cw) = hw, crop
     if len(boxes) and rng.random() < object_p:
-        cx, cy = boxes[int(rng.integers(len(boxes)))][:2]
+        cx, cy, bw, bh = boxes[int(rng.integers(len(boxes)))][:4]
+        if whole_box:
+            x_lo, x_hi = max(0.0, cx + bw / 2 - cw), min(float(w - cw), cx - bw / 2)
+            y_lo, y_hi = max(0.0, cy + bh / 2 - ch), min(float(h - ch), cy - bh / 2)
+            if x_lo <= x_hi and y_lo <= y_hi:
+                return int(rng.uniform(y_lo, y_hi)), int(rng.uniform(x_lo, x_hi))
         m = 4.0  # keep the centre at least 4 px inside the crop
         x_lo, x_hi = max(0.0, cx - cw + m), min(float(w - cw), cx - m)
         y_lo, y_hi = max(0.0, cy - ch + m), min(float(h - ch), cy - m)
@@ -90,6 +107,20 @@ def crop_boxes(boxes: np.ndarray, y0: int, x0: int, crop: tuple[int, int]) -> np
     return np.stack([(xa + xb) / 2, (ya + yb) / 2, xb - xa, yb - ya], 1)
 
 
+def source_size(hw: tuple[int, int], crop: tuple[int, int], boxes: np.ndarray, rng: np.random.Generator,
+                cfg: TrainConfig) -> tuple[int, int]:
+    """Size of the frame region cut for a crop: ``crop`` itself, or larger (downscaled to ``crop``
+    afterwards) with probability ``scale_p``, or when a drone box is too big to fit the crop."""
+    if cfg.scale_min >= 1.0:
+        return crop
+    s = math.exp(rng.uniform(math.log(cfg.scale_min), 0.0)) if rng.random() < cfg.scale_p else 1.0
+    if len(boxes):
+        need = max(float(boxes[:, 2].max()) / crop[1], float(boxes[:, 3].max()) / crop[0])
+        s = min(s, 0.9 / need) if need > 0.9 else s
+    s = max(s, cfg.scale_min, crop[0] / hw[0], crop[1] / hw[1])
+    return min(hw[0], round(crop[0] / s)), min(hw[1], round(crop[1] / s))
+
+
 def augment(batch: np.ndarray, boxes: list[np.ndarray], rng: np.random.Generator,
             cfg: TrainConfig) -> tuple[np.ndarray, list[np.ndarray]]:
     """Crop, flip and photometric jitter of a uint8 ``(B, H, W, 3)`` batch; float32 images 0-255."""
@@ -98,9 +129,14 @@ def augment(batch: np.ndarray, boxes: list[np.ndarray], rng: np.random.Generator
     out = np.empty((len(batch), crop[0], crop[1], 3), np.float32)
     new_boxes = []
     for k in range(len(batch)):
-        y0, x0 = crop_offset(hw, crop, boxes[k], rng, cfg.object_crop_p) if cfg.crop_hw else (0, 0)
-        img = batch[k, y0:y0 + crop[0], x0:x0 + crop[1]].astype(np.float32)
-        b = crop_boxes(boxes[k], y0, x0, crop) if cfg.crop_hw else boxes[k].copy()
+        src = source_size(hw, crop, boxes[k], rng, cfg) if cfg.crop_hw else crop
+        y0, x0 = crop_offset(hw, src, boxes[k], rng, cfg.object_crop_p, cfg.whole_box) if cfg.crop_hw else (0, 0)
+        img = batch[k, y0:y0 + src[0], x0:x0 + src[1]]
+        b = crop_boxes(boxes[k], y0, x0, src) if cfg.crop_hw else boxes[k].copy()
+        if src != crop:  # scale jitter: the same area filter as inference's downscale
+            img = cv2.resize(img, (crop[1], crop[0]), interpolation=cv2.INTER_AREA)
+            b = b * np.array([crop[1] / src[1], crop[0] / src[0]] * 2)
+        img = img.astype(np.float32)
         if rng.random() < cfg.flip_p:
             img = img[:, ::-1]
             b[:, 0] = crop[1] - b[:, 0]
@@ -163,7 +199,7 @@ def train_model(variant: str, images: np.ndarray, boxes: list[np.ndarray], cfg: 
             for g in opt.param_groups:
                 g["lr"] = lr_at(step, total, cfg)
             out = model(to_tensor(imgs))
-            loss, parts = detection_loss(out, heat, reg, mask)
+            loss, parts = detection_loss(out, heat, reg, mask, cfg.giou_weight)
             opt.zero_grad(set_to_none=True)
             loss.backward()
             opt.step()

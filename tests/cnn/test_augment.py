@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import numpy as np
+import pytest
 
 from pymodel.cnn.train import TrainConfig, augment, crop_boxes, crop_offset
 
@@ -35,3 +36,29 @@ def test_augment_flip_moves_box_with_pixels():
     cx, cy = boxes[0][0, :2]
     assert (cx, cy) == (70.0, 15.0)
     assert out[0, int(cy), int(cx)].max() == 0.0 and out[0, int(cy), 10].min() == 100.0
+
+
+def test_whole_box_crops_hold_the_box():
+    rng = np.random.default_rng(1)
+    box = np.array([[300.0, 200.0, 60.0, 40.0]])
+    for _ in range(200):
+        y0, x0 = crop_offset((480, 640), (128, 160), box, rng, object_p=1.0, whole_box=True)
+        assert x0 <= 270 and x0 + 160 >= 330 and y0 <= 180 and y0 + 128 >= 220
+
+
+def test_scale_jitter_shrinks_pixels_and_boxes_alike():
+    """A crop cut twice as large is downscaled to the crop size; its box shrinks by the same factor."""
+    img = np.full((1, 480, 640, 3), 200, np.uint8)
+    img[0, 200:280, 300:400] = 0  # dark 100 x 80 block, bigger than the crop allows at scale 1
+    box = np.array([[350.0, 240.0, 100.0, 80.0]])
+    cfg = TrainConfig(flip_p=0.0, contrast=0.0, brightness=0.0, crop_hw=(64, 80), object_crop_p=1.0,
+                      whole_box=True, scale_p=0.0, scale_min=0.25)
+    out, boxes = augment(img, [box], np.random.default_rng(0), cfg)
+    assert out.shape == (1, 64, 80, 3)
+    cx, cy, w, h = boxes[0][0]
+    assert w <= 80 * 0.9 + 1 and h <= 64 * 0.9 + 1, "a box too large for the crop is shrunk to fit"
+    assert w / 100 == pytest.approx(h / 80, rel=0.05)
+    dark = out[0, :, :, 0] < 100
+    ys, xs = np.nonzero(dark)
+    assert abs(xs.mean() + 0.5 - cx) < 1.5 and abs(ys.mean() + 0.5 - cy) < 1.5
+    assert abs(dark.sum() - w * h) < 0.1 * w * h, "the box covers the dark block, no more"

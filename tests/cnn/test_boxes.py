@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 import torch
 
-from pymodel.cnn.boxes import decode, detection_loss, encode_targets, iou_cxcywh, nms
+from pymodel.cnn.boxes import decode, detection_loss, encode_targets, giou_loss, iou_cxcywh, nms
 
 
 def _logit(p: torch.Tensor) -> torch.Tensor:
@@ -68,3 +68,18 @@ def test_loss_lower_for_the_right_answer():
     lg, _ = detection_loss(good, heat, reg, mask)
     lb, _ = detection_loss(bad, heat, reg, mask)
     assert float(lg) < float(lb)
+
+
+def test_giou_term_matches_box_iou():
+    """The GIoU term is 1 - IoU for overlapping boxes (hull = union when one box holds the other)."""
+    boxes = [np.array([[60.0, 40.0, 16.0, 16.0]])]
+    heat, reg, mask = encode_targets(boxes, (12, 16), 8)
+    good = head_from_targets(heat, reg, mask)
+    assert float(giou_loss(good, reg, mask)) == pytest.approx(0.0, abs=1e-3)
+    half = good.clone()
+    half[:, 3:5] -= float(np.log(2.0))  # a box of half the width and height, same centre: IoU 1/4
+    assert float(giou_loss(half, reg, mask)) == pytest.approx(0.75, abs=1e-3)
+    _, parts = detection_loss(half, heat, reg, mask, giou_weight=1.0)
+    assert parts["giou"] == pytest.approx(0.75, abs=1e-3)
+    empty = encode_targets([np.zeros((0, 4))], (12, 16), 8)
+    assert float(giou_loss(good, empty[1], empty[2])) == 0.0, "no box, no GIoU term"
