@@ -3,12 +3,15 @@
 - SNN only: the layer-4 output of every epoch.
 - CNN only: the detector run back to back on the frame camera (each inference starts on the latest
   frame when the previous one finishes, its result arrives after the CNN latency), the latest
-  result held in between.
+  result held in between. It accepts boxes at the authors' score threshold (0.15) whatever the
+  fused run's preset says: on the DEV chases that is the CNN-only baseline's best operating point
+  (a no-detection result is not held over), so the comparison with the fused output is not made
+  easier by a stricter threshold.
 - Frame background subtraction (non-selective, the ViBe family the paper compares with): OpenCV's
   MOG2 subtractor on the frame camera, the centroid of the largest foreground blob, available after
   the measured CPU time.
-- authors_compat: the authors' configuration of layers 1-4 and the fusion replayed on the same
-  record stream.
+- authors_compat: the authors' configuration of layers 1-4 and the fusion (SnnConfig's defaults on
+  the run's sensor: `sensor_config`) replayed on the same record stream.
 """
 
 from __future__ import annotations
@@ -18,7 +21,18 @@ import time
 import numpy as np
 
 from pymodel.app.metrics import Track, held
+from pymodel.config import SnnConfig
 from pymodel.snn.event_model import EventModel
+
+CNN_ONLY_SCORE_THRESHOLD = SnnConfig.cnn_score_threshold  # the authors' 0.15 (see the docstring)
+# fields that describe the sensor and the epoch, not a choice of the algorithm's constants
+SENSOR_FIELDS = ("width", "height", "epoch_mode", "epoch_us", "epoch_events", "nominal_epoch_us", "hfov_deg",
+                 "gyro_lsb_per_dps", "speed_lsb_per_mps", "depth_near_m", "depth_far_m", "fifo_depth")
+
+
+def sensor_config(cfg: SnnConfig) -> SnnConfig:
+    """SnnConfig's defaults (the authors' constants) on the sensor and epoch of `cfg`."""
+    return SnnConfig(**{name: getattr(cfg, name) for name in SENSOR_FIELDS})
 
 
 def snn_only(epochs: np.ndarray) -> Track:
@@ -42,6 +56,8 @@ def cnn_only(frames, detector, latency_us: int, t_query: np.ndarray, cache: dict
         if fi not in cache:
             cache[fi] = detector.top1(frames[fi][1], score_threshold=score_threshold)
         det = cache[fi]
+        if det is not None and not det.score > score_threshold:
+            det = None  # the cache may hold boxes of a lower threshold (closed_loop.ChaseLog.detections)
         t_res = t_start + max(latency_us, 1)
         out_t.append(t_res)
         out_v.append(det is not None)

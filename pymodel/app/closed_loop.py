@@ -21,8 +21,9 @@ from typing import Any
 import numpy as np
 from tqdm import tqdm
 
+from pymodel.app.baselines import CNN_ONLY_SCORE_THRESHOLD
 from pymodel.app.pursuit import PursuitGains, PursuitState, pursuit_command
-from pymodel.config import SCORE_BITS, SnnConfig
+from pymodel.config import SCORE_BITS, Phase, SnnConfig
 from pymodel.snn import records as R
 from pymodel.snn.event_model import EventModel
 from pymodel.snn.pipeline import SnnResult, concat_results
@@ -30,6 +31,7 @@ from pymodel.snn.thresholds import depth_to_code
 
 # the paper's design-space study found the GoogLeNet-backbone detector best when fused
 DEFAULT_CNN_VARIANT = "googlenet_yolo"
+FRESH_PHASES = (Phase.CNN, Phase.SNN_CONFIRMED, Phase.SNN_GATED)  # epochs with a new position
 
 
 @dataclass(frozen=True)
@@ -45,6 +47,12 @@ class ChaseSettings:
     depth_hz: float = 30.0  # depth camera rate (a depth render costs as much as an RGB render)
     truth_boxes: bool = False  # segmentation box every step (the metrics use the projected centre)
     snn_overrides: tuple[tuple[str, Any], ...] = ()
+    turn_compensation: bool = True  # pursuit: held positions corrected by the gyro yaw since their image
+    search_after_s: float = 1.0  # pursuit: hover this long without a position before searching
+    # pursuit: speed set-point slew, m/s^2 (0: none). 1.5 keeps the prey in view at the start of a
+    # chase from hover (the acceleration pitch tilts the camera), but on the DEV chases the slower
+    # approach cost the CNN its detections (docs/closed_loop.md): off by default
+    speed_slew_mps2: float = 0.0
     progress: bool = True
 
 
@@ -53,7 +61,7 @@ class CnnCall:
     t_request_us: int
     t_result_us: int
     frame_index: int
-    detection: Any  # pymodel.cnn Detection or None
+    detection: Any  # pymodel.cnn Detection above the fusion's score threshold, or None
 
 
 @dataclass
@@ -74,7 +82,9 @@ class ChaseLog:
     frames: list[tuple[int, np.ndarray]]  # 30 Hz frame camera: (exposure end t_us, RGB)
     video: list[tuple[int, np.ndarray]]  # subsampled event-camera RGB, half size
     cnn_calls: list[CnnCall]
-    detections: dict[int, Any]  # frame index -> top-1 detection (a cache shared with the baselines)
+    # frame index -> top-1 detection above min(the fusion's, the CNN-only baseline's score threshold):
+    # a cache shared with the baselines, which apply their own threshold to it
+    detections: dict[int, Any]
     stats: dict[str, Any] = field(default_factory=dict)
 
     def epoch_truth(self) -> tuple[np.ndarray, np.ndarray]:
@@ -133,10 +143,13 @@ def run_chase(scenario, seed: int, settings: ChaseSettings = ChaseSettings(), de
     cfg = snn_config_for(settings, sim)
     model = EventModel(cfg)
     emu = DvsEmulator(settings.width, settings.height, preset=settings.emulator_preset, seed=seed)
-    gains, pstate = PursuitGains(near_area_px=cfg.near_area_px), PursuitState()
+    gains = PursuitGains(near_area_px=cfg.near_area_px, search_after_s=settings.search_after_s,
+                         speed_slew_mps2=settings.speed_slew_mps2)
+    step_s = 1.0 / scenario.sensors.render_hz
     speed_lsb = cfg.speed_lsb_per_mps
 
     obs = sim.reset()
+    pstate = PursuitState(v_cmd=float(obs.v_forward_mps))
     t_origin = obs.t_us
     emu.process(obs.rgb, obs.t_us)
     depth_maps: dict[int, np.ndarray] = {}
@@ -147,12 +160,20 @@ def run_chase(scenario, seed: int, settings: ChaseSettings = ChaseSettings(), de
     video: list[tuple[int, np.ndarray]] = []
     cnn_calls: list[CnnCall] = []
     detections: dict[int, Any] = {}
-    pending: list[tuple[int, Any]] = []  # (t_result, detection) not yet in the stream
+    pending: list[tuple[int, Any, int]] = []  # (t_result, detection, frame time) not yet in the stream
     busy_until = -1
     requests = dropped_requests = 0
     last_depth_t = None
     fused = (False, 0.0, 0.0)
     area = 0.0
+    # predator yaw integrated from the gyro (rad, + left), and its value when the fused position's
+    # image was taken: the pursuit turns a held position into the target's current bearing
+    imu_dt = 1.0 / scenario.sensors.imu_hz
+    cache_threshold = min(cfg.cnn_score_threshold, CNN_ONLY_SCORE_THRESHOLD)
+    yaw_t: list[int] = [0]
+    yaw_cum: list[float] = [0.0]
+    fix_yaw = 0.0
+    last_cnn_frame_t = 0
     log_t, log_xy, log_view, log_box, log_dist, log_pred, log_prey, log_cmd = [], [], [], [], [], [], [], []
     cnn_cpu_s = 0.0
     wall = {"sim_s": 0.0, "emulator_s": 0.0, "snn_s": 0.0}
@@ -179,8 +200,9 @@ def run_chase(scenario, seed: int, settings: ChaseSettings = ChaseSettings(), de
     n_steps = sim.n_steps
     bar = tqdm(total=n_steps, desc="chase", unit="step", disable=not settings.progress, leave=False)
     for step in range(n_steps):
+        turned = yaw_cum[-1] - fix_yaw if settings.turn_compensation else 0.0
         pstate, cmd = pursuit_command(gains, pstate, fused[0], fused[1], fused[2], area,
-                                      cfg.width, cfg.height, cfg.f_px)
+                                      cfg.width, cfg.height, cfg.f_px, turned, step_s)
         log_cmd.append((cmd.v_forward_mps, cmd.yaw_rate_rps, cmd.climb_rate_mps))
         c0 = time.perf_counter()
         obs = sim.step(cmd)
@@ -195,11 +217,14 @@ def run_chase(scenario, seed: int, settings: ChaseSettings = ChaseSettings(), de
         if obs.imu.size:
             raw = obs.imu["gyro_raw"]
             parts.append(R.imu_records(obs.imu["t_us"] - t_origin, raw[:, 2], raw[:, 1]))
+            yaw_t.append(t_now)
+            yaw_cum.append(yaw_cum[-1] + float(np.sum(obs.imu["gyro_rps"][:, 2])) * imu_dt)
         parts.append(R.vel_records([t_now], [int(np.clip(round(obs.v_forward_mps * speed_lsb), -32768, 32767))]))
         due = [p for p in pending if p[0] <= t_now]
         pending = [p for p in pending if p[0] > t_now]
-        for t_res, det in due:
+        for t_res, det, frame_t in due:
             parts.append(detection_record(t_res, det))
+            last_cnn_frame_t = frame_t
         # the timer closes this step's epochs; a new depth map comes after it, so the marker never
         # closes an epoch (the host rewrites the depth memory between closes: docs/fixed_point.md)
         parts.append(R.tick_records([t_now]))
@@ -227,16 +252,24 @@ def run_chase(scenario, seed: int, settings: ChaseSettings = ChaseSettings(), de
                 continue
             if fi not in detections:
                 c0 = time.perf_counter()
-                detections[fi] = detector.top1(frames[fi][1], score_threshold=cfg.cnn_score_threshold)
+                detections[fi] = detector.top1(frames[fi][1], score_threshold=cache_threshold)
                 cnn_cpu_s += time.perf_counter() - c0
-            det = detections[fi]
+            # the record carries the box and its score: the fusion applies its own threshold (a box
+            # at or below it clears the lock exactly like no box), and a replay with another
+            # threshold (the authors' baseline) sees what the detector said
+            raw = detections[fi]
+            det = raw if raw is not None and raw.score > cfg.cnn_score_threshold else None
             t_res = t_req + latency_us
             busy_until = t_res
-            pending.append((t_res, det))
+            pending.append((t_res, raw, frames[fi][0]))
             cnn_calls.append(CnnCall(t_req, t_res, fi, det))
         if res.epochs.size:
             last = res.epochs[-1]
             fused = (bool(last["fused_valid"]), float(last["fused_x"]), float(last["fused_y"]))
+            fresh = np.flatnonzero(np.isin(res.epochs["phase"], FRESH_PHASES))
+            if fresh.size:  # the image of a CNN fix is older than the events of an SNN fix
+                cnn_fix = res.epochs["phase"][fresh[-1]] == Phase.CNN
+                fix_yaw = float(np.interp(last_cnn_frame_t, yaw_t, yaw_cum)) if cnn_fix else yaw_cum[-1]
         for c in reversed(cnn_calls):
             if c.t_result_us <= t_now:
                 if c.detection is not None:

@@ -3,7 +3,20 @@
 Yaw rate is proportional to the horizontal bearing error of the valid position, climb rate to the
 vertical one, forward speed follows the distance proxy (the CNN box area: a small box means far,
 fly faster). Without a valid position the predator searches: it turns in place at `search_yaw_rps`,
-in the direction where the target was last seen.
+in the direction where the target was last seen, once it has had no position for `search_after_s`
+(before that it hovers on its heading: at the start of a chase the target is ahead and the first
+confident CNN fix may take a few frames; spinning at once turns it out of view).
+
+The forward-speed set-point changes at most `speed_slew_mps2`: a multirotor pitches nose-down to
+accelerate (pymodel/sim/predator.py: pitch = atan((a + drag v) / g)), and a step from hover to 5 m/s
+tilts the rigidly mounted camera by its 30 deg limit, which moves a target near the horizon out of
+the top of the 32 deg half-height of the view. On the DEV chases that start from hover, that is how
+the prey left the view in the first 0.3 s; 1.5 m/s^2 keeps the pitch below about 16 deg at 5 m/s
+(off in the closed loop by default: ChaseSettings.speed_slew_mps2, docs/closed_loop.md says why).
+
+A held position (no new CNN or SNN fix this epoch) is a pixel of an older image: `turned_rad`, the
+predator's own yaw since that image (the closed loop integrates the gyro), turns it back into the
+bearing the target has now, so a held position on the right does not make the predator spin past it.
 """
 
 from __future__ import annotations
@@ -23,21 +36,31 @@ class PursuitGains:
     near_area_px: float = 9000.0
     v_unknown_mps: float = 2.0  # forward speed with a position but no box area yet
     search_yaw_rps: float = 0.6
+    search_after_s: float = 0.0  # time without a position before searching (0: at once, the authors')
+    speed_slew_mps2: float = 0.0  # largest change of the speed set-point per second (0: no limit)
     yaw_max_rps: float = 2.5
 
 
 @dataclass(frozen=True)
 class PursuitState:
     last_side: float = 1.0  # +1: last seen on the left half (yaw left), -1: right
+    lost_s: float = 0.0  # time since the last valid position (or since the start)
+    v_cmd: float = 0.0  # the last forward-speed set-point (start: the predator's initial speed)
 
 
 def pursuit_command(
     g: PursuitGains, s: PursuitState, valid: bool, x: float, y: float, area_px: float,
-    width: int, height: int, f_px: float,
+    width: int, height: int, f_px: float, turned_rad: float = 0.0, dt_s: float = 0.0,
 ) -> tuple[PursuitState, Command]:
+    """`turned_rad`: predator yaw (+ left) since the image the position was measured in; `dt_s`: the
+    time this command lasts (it counts toward `search_after_s`)."""
     if not valid:
-        return s, Command(v_forward_mps=0.0, yaw_rate_rps=g.search_yaw_rps * s.last_side, climb_rate_mps=0.0)
-    bearing = math.atan2(x - (width - 1) / 2, f_px)  # > 0: target right of centre
+        lost = s.lost_s + dt_s
+        yaw = g.search_yaw_rps * s.last_side if lost >= g.search_after_s else 0.0
+        v = _slew(g, s.v_cmd, 0.0, dt_s)
+        return PursuitState(s.last_side, lost, v), Command(v_forward_mps=v, yaw_rate_rps=yaw, climb_rate_mps=0.0)
+    # > 0: target right of centre; a left turn since the fix moved a world-fixed target to the right
+    bearing = math.atan2(x - (width - 1) / 2, f_px) + turned_rad
     elevation = math.atan2((height - 1) / 2 - y, f_px)  # > 0: target above centre
     yaw = max(-g.yaw_max_rps, min(g.yaw_max_rps, -g.k_yaw * bearing))  # + yaw rate turns left
     if area_px > 0:
@@ -46,4 +69,12 @@ def pursuit_command(
     else:
         v = g.v_unknown_mps
     side = 1.0 if bearing < 0 else -1.0
-    return PursuitState(side), Command(v_forward_mps=v, yaw_rate_rps=yaw, climb_rate_mps=g.k_climb * elevation)
+    v = _slew(g, s.v_cmd, v, dt_s)
+    return PursuitState(side, 0.0, v), Command(v_forward_mps=v, yaw_rate_rps=yaw, climb_rate_mps=g.k_climb * elevation)
+
+
+def _slew(g: PursuitGains, v_last: float, v_want: float, dt_s: float) -> float:
+    if g.speed_slew_mps2 <= 0:
+        return v_want
+    step = g.speed_slew_mps2 * dt_s
+    return min(max(v_want, v_last - step), v_last + step)

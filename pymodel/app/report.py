@@ -25,10 +25,10 @@ def evaluate(log, detector) -> tuple[dict[str, Any], dict[str, Track]]:
         "snn": baselines.snn_only(epochs),
         "fused": baselines.fused(epochs),
         "cnn": baselines.cnn_only(log.frames, detector, log.stats["cnn_latency_us"], t_end, log.detections,
-                                  log.snn_cfg.cnn_score_threshold),
+                                  baselines.CNN_ONLY_SCORE_THRESHOLD),
     }
     tracks["vibe"], vibe_ms = baselines.background_subtraction(log.frames, t_end)
-    compat = baselines.authors_compat(log.records, log.depth_maps, log.snn_cfg)
+    compat = baselines.authors_compat(log.records, log.depth_maps, baselines.sensor_config(log.snn_cfg))
     tracks["authors"] = baselines.fused(compat[: len(epochs)]) if len(compat) >= len(epochs) else Track(
         np.zeros(len(epochs), bool), np.zeros(len(epochs)), np.zeros(len(epochs)))
     summary = {name: summarize(tr, truth_xy, in_view) for name, tr in tracks.items()}

@@ -29,6 +29,9 @@ def add_parser(sub) -> None:
     p.add_argument("--height", type=int, default=480)
     p.add_argument("--epoch-us", type=int, default=1000)
     p.add_argument("--cnn", default=None, help="CNN variant (default: googlenet_yolo)")
+    p.add_argument("--preset", default=None,
+                   help="closed-loop SnnConfig preset of pymodel/app/presets.py (default: chase; authors: "
+                        "SnnConfig's defaults)")
     p.add_argument("--rtl-epochs", type=int, default=200,
                    help="epochs of the recorded stream replayed through the RTL (0: skip, -1: all)")
     p.add_argument("--rtl-sim", default="verilator", choices=["verilator", "icarus"])
@@ -58,9 +61,11 @@ def main(args: argparse.Namespace) -> int:
 
         return main_real(args)
     try:
+        from pymodel.app.presets import DEFAULT_PRESET, preset_overrides
         from pymodel.sim import load_scenario
 
         scenario = load_scenario(args.scenario)
+        preset_overrides(args.preset or DEFAULT_PRESET)
     except InputError as exc:
         print(f"error: {exc}", file=sys.stderr)
         return 2
@@ -72,16 +77,19 @@ def main(args: argparse.Namespace) -> int:
 
 def run_and_report(scenario, name: str, args: argparse.Namespace, out: Path) -> int:
     from pymodel.app.closed_loop import DEFAULT_CNN_VARIANT, ChaseSettings, run_chase
+    from pymodel.app.presets import DEFAULT_PRESET, preset_overrides
     from pymodel.app.report import evaluate, plot_all, write_json_atomic, write_video
     from pymodel.app.rtl_check import check_against_rtl, fifo_drops
     from pymodel.cnn import load_detector
 
     t0 = time.perf_counter()
     variant = args.cnn or DEFAULT_CNN_VARIANT
+    preset = getattr(args, "preset", None) or DEFAULT_PRESET
     settings = ChaseSettings(width=args.width, height=args.height, epoch_us=args.epoch_us, cnn_variant=variant,
-                             duration_s=args.duration, progress=not args.quiet)
+                             duration_s=args.duration, progress=not args.quiet, snn_overrides=preset_overrides(preset))
     detector = load_detector(variant)
-    print(f"[1/4] closed-loop chase: scenario {name}, seed {args.seed}, CNN {detector.variant}", flush=True)
+    print(f"[1/4] closed-loop chase: scenario {name}, seed {args.seed}, CNN {detector.variant}, preset {preset}",
+          flush=True)
     log = run_chase(scenario, args.seed, settings, detector)
     t_chase = time.perf_counter() - t0
     print("[2/4] RTL replay of the recorded stream", flush=True)
@@ -92,6 +100,8 @@ def run_and_report(scenario, name: str, args: argparse.Namespace, out: Path) -> 
     report: dict[str, Any] = {
         "scenario": name,
         "seed": args.seed,
+        "preset": preset,
+        "snn_config": log.snn_cfg.to_dict(),
         **metrics,
         **rtl,
         **drops,

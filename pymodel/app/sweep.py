@@ -22,7 +22,7 @@ from pathlib import Path
 from typing import Any
 
 REPO = Path(__file__).resolve().parents[2]
-COLUMNS = ("scenario", "seed", "epoch_us", "cnn_variant", "cnn_latency_ms", "snn_hit_rate", "cnn_hit_rate",
+COLUMNS = ("scenario", "seed", "preset", "epoch_us", "cnn_variant", "cnn_latency_ms", "snn_hit_rate", "cnn_hit_rate",
            "fused_hit_rate", "vibe_hit_rate", "median_err_px", "outputs_per_s", "prey_in_view_fraction")
 
 
@@ -34,6 +34,7 @@ def add_parser(sub) -> None:
     p.add_argument("--scenarios", default="default,near-fast,evasive", help="comma-separated scenario names")
     p.add_argument("--seeds", default="0", help="comma-separated seeds")
     p.add_argument("--duration", type=float, default=4.0, help="seconds per chase")
+    p.add_argument("--preset", default="chase", help="closed-loop SnnConfig preset (pymodel/app/presets.py)")
     p.add_argument("--width", type=int, default=640)
     p.add_argument("--height", type=int, default=480)
     p.add_argument("--scheduler", default=os.environ.get("DASK_SCHEDULER_ADDRESS"),
@@ -43,13 +44,15 @@ def add_parser(sub) -> None:
 
 
 def point_key(p: dict[str, Any]) -> str:
-    return f"{p['scenario']}_s{p['seed']}_e{p['epoch_us']}_{p['cnn_variant']}_d{p['duration']}_{p['width']}x{p['height']}"
+    key = f"{p['scenario']}_s{p['seed']}_e{p['epoch_us']}_{p['cnn_variant']}_d{p['duration']}_{p['width']}x{p['height']}"
+    return key + f"_{p['preset']}" if p.get("preset", "authors") != "authors" else key
 
 
 def run_point(p: dict[str, Any], out_dir: str) -> dict[str, Any]:
     """One closed-loop chase; runs on a Dask worker and writes its own result file."""
     os.environ.setdefault("MUJOCO_GL", "egl")
     from pymodel.app.closed_loop import ChaseSettings, run_chase
+    from pymodel.app.presets import preset_overrides
     from pymodel.app.report import evaluate, write_json_atomic
     from pymodel.cnn import load_detector
     from pymodel.sim import load_scenario
@@ -57,7 +60,8 @@ def run_point(p: dict[str, Any], out_dir: str) -> dict[str, Any]:
     t0 = time.perf_counter()
     detector = load_detector(p["cnn_variant"])
     settings = ChaseSettings(width=p["width"], height=p["height"], epoch_us=p["epoch_us"],
-                             cnn_variant=p["cnn_variant"], duration_s=p["duration"], progress=False)
+                             cnn_variant=p["cnn_variant"], duration_s=p["duration"], progress=False,
+                             snn_overrides=preset_overrides(p.get("preset", "authors")))
     log = run_chase(load_scenario(p["scenario"]), p["seed"], settings, detector)
     metrics, _ = evaluate(log, detector)
     row = {**p, **metrics, "cnn_latency_ms": log.stats["cnn_latency_us"] / 1000, "wall_s": time.perf_counter() - t0}
@@ -71,7 +75,7 @@ def grid(args: argparse.Namespace) -> list[dict[str, Any]]:
     variants = sorted(VARIANTS) if args.variants == "all" else args.variants.split(",")
     return [
         {"scenario": sc, "seed": int(seed), "epoch_us": int(ep), "cnn_variant": v, "duration": args.duration,
-         "width": args.width, "height": args.height}
+         "width": args.width, "height": args.height, "preset": args.preset}
         for sc, seed, ep, v in itertools.product(args.scenarios.split(","), args.seeds.split(","),
                                                 args.epoch_us.split(","), variants)
     ]

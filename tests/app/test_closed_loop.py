@@ -1,15 +1,20 @@
 """A short closed-loop chase end to end (small frames), and its RTL replay."""
 
+import dataclasses
+
 import numpy as np
 import pytest
 
 from pymodel.app.closed_loop import ChaseSettings, run_chase
+from pymodel.app.presets import PRESETS, preset_overrides
 from pymodel.app.report import evaluate
 from pymodel.app.rtl_check import check_against_rtl, cut_stream
 from pymodel.config import RecordKind
 from pymodel.snn.event_model import EventModel
 
-SETTINGS = ChaseSettings(width=160, height=120, duration_s=0.3, progress=False, cnn_latency_ms=4.0)
+# the preset `make sim` runs (its gate, score threshold, confirm count and hold are not the defaults)
+SETTINGS = ChaseSettings(width=160, height=120, duration_s=0.3, progress=False, cnn_latency_ms=4.0,
+                         snn_overrides=preset_overrides("chase"))
 
 
 @pytest.fixture(scope="module")
@@ -81,6 +86,26 @@ def test_short_rtl_replay_is_bit_exact(chase, tmp_path):
     assert res["rtl_status"] == "ran", res
     assert res["rtl_bit_exact"] is True, res.get("rtl_first_mismatch")
     assert res["rtl_epochs_compared"] == 6
+    # the RTL was built for the run's config (the preset's gate), not for the defaults
+    from pymodel.snn.vectors import read_vectors
+    from verif.common.cocotb_run import BUILD, cfg_tag
+
+    assert log.snn_cfg.gate_px_sq == PRESETS["chase"]["gate_px_sq"] != 15000
+    assert read_vectors(tmp_path / "vectors").config == log.snn_cfg
+    include = (BUILD / "snn_top" / cfg_tag(log.snn_cfg) / "include" / "snn_config.vh").read_text()
+    assert f"localparam integer GATE_PX_SQ = {log.snn_cfg.gate_px_sq};" in include
+
+
+def test_held_positions_steer_by_the_turn_since_their_image(chase):
+    from pymodel.cnn import load_detector
+    from pymodel.sim import load_scenario
+
+    log, _ = chase
+    off = run_chase(load_scenario("default"), 0, dataclasses.replace(SETTINGS, turn_compensation=False),
+                    load_detector(SETTINGS.cnn_variant))
+    # same start, same first command; the compensation changes the commands once a position is held
+    assert np.array_equal(off.commands[:1], log.commands[:1])
+    assert not np.array_equal(off.commands, log.commands)
 
 
 def test_cut_stream_closes_the_last_epoch():
