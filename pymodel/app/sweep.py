@@ -13,6 +13,7 @@ from __future__ import annotations
 
 import argparse
 import csv
+import hashlib
 import itertools
 import json
 import os
@@ -48,6 +49,29 @@ def point_key(p: dict[str, Any]) -> str:
     return key + f"_{p['preset']}" if p.get("preset", "authors") != "authors" else key
 
 
+def point_inputs(p: dict[str, Any]) -> str:
+    """What a point's result depends on beyond its key: the CNN weights and the preset's values.
+
+    A finished point whose recorded inputs differ (retrained weights, a changed preset) is stale
+    and runs again, so a resumed sweep never mixes results of two models.
+    """
+    from pymodel.app.presets import preset_overrides
+    from pymodel.cnn.detector import weights_path
+
+    weights = hashlib.sha256(weights_path(p["cnn_variant"]).read_bytes()).hexdigest()[:16]
+    return f"weights:{weights} preset:{json.dumps(preset_overrides(p.get('preset', 'authors')))}"
+
+
+def finished_row(p: dict[str, Any], out: Path, inputs: str) -> dict[str, Any] | None:
+    """The stored result of point p if it exists and was made from the same inputs, else None."""
+    f = out / "points" / f"{point_key(p)}.json"
+    try:
+        row = json.loads(f.read_text())
+    except (OSError, json.JSONDecodeError):  # missing, or cut short by a crash: run it again
+        return None
+    return row if row.get("inputs") == inputs else None
+
+
 def run_point(p: dict[str, Any], out_dir: str) -> dict[str, Any]:
     """One closed-loop chase; runs on a Dask worker and writes its own result file."""
     os.environ.setdefault("MUJOCO_GL", "egl")
@@ -64,7 +88,8 @@ def run_point(p: dict[str, Any], out_dir: str) -> dict[str, Any]:
                              snn_overrides=preset_overrides(p.get("preset", "authors")))
     log = run_chase(load_scenario(p["scenario"]), p["seed"], settings, detector)
     metrics, _ = evaluate(log, detector)
-    row = {**p, **metrics, "cnn_latency_ms": log.stats["cnn_latency_us"] / 1000, "wall_s": time.perf_counter() - t0}
+    row = {**p, **metrics, "cnn_latency_ms": log.stats["cnn_latency_us"] / 1000, "wall_s": time.perf_counter() - t0,
+           "inputs": point_inputs(p)}
     write_json_atomic(Path(out_dir) / "points" / f"{point_key(p)}.json", row)
     return row
 
@@ -85,8 +110,11 @@ def main(args: argparse.Namespace) -> int:
     out = Path(args.out)
     (out / "points").mkdir(parents=True, exist_ok=True)
     points = grid(args)
-    todo = [p for p in points if not (out / "points" / f"{point_key(p)}.json").exists()]
-    print(f"sweep: {len(points)} points, {len(points) - len(todo)} already done, {len(todo)} to run")
+    inputs = {point_key(p): point_inputs(p) for p in points}
+    todo = [p for p in points if finished_row(p, out, inputs[point_key(p)]) is None]
+    stale = sum((out / "points" / f"{point_key(p)}.json").exists() for p in todo)
+    print(f"sweep: {len(points)} points, {len(points) - len(todo)} already done, {len(todo)} to run"
+          + (f" ({stale} stale: made with other CNN weights or preset values)" if stale else ""))
     if todo:
         from dask.distributed import Client, LocalCluster, as_completed
         from tqdm import tqdm
@@ -111,8 +139,8 @@ def main(args: argparse.Namespace) -> int:
                 cluster.close()
         if failed:
             print(f"{failed} points failed; rerun to retry them", file=sys.stderr)
-    rows = [json.loads(f.read_text()) for f in sorted((out / "points").glob("*.json"))]
-    rows = [r for r in rows if point_key(r) in {point_key(p) for p in points}]
+    found = (finished_row(p, out, inputs[point_key(p)]) for p in sorted(points, key=point_key))
+    rows = [r for r in found if r is not None]
     write_tables(out, rows, args)
     plot_sweep(out, rows)
     print((out / "sweep.md").read_text())

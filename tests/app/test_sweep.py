@@ -1,0 +1,45 @@
+"""Sweep resumption: a finished point is reused only if it was made from the same CNN weights and preset."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import pytest
+
+from pymodel.app import sweep
+
+POINT = {"scenario": "default", "seed": 0, "epoch_us": 1000, "cnn_variant": "squeezenet_yolo",
+         "duration": 2.0, "width": 640, "height": 480, "preset": "chase"}
+
+
+def _store(out: Path, row: dict) -> None:
+    (out / "points").mkdir(parents=True, exist_ok=True)
+    (out / "points" / f"{sweep.point_key(POINT)}.json").write_text(json.dumps(row))
+
+
+def test_point_with_same_inputs_is_reused(tmp_path: Path) -> None:
+    inputs = sweep.point_inputs(POINT)
+    _store(tmp_path, {**POINT, "fused_hit_rate": 0.5, "inputs": inputs})
+    assert sweep.finished_row(POINT, tmp_path, inputs)["fused_hit_rate"] == 0.5
+
+
+@pytest.mark.parametrize("recorded", [None, "weights:0123456789abcdef preset:[]"])
+def test_point_from_other_inputs_is_stale(tmp_path: Path, recorded: str | None) -> None:
+    row = {**POINT, "fused_hit_rate": 0.5}
+    if recorded is not None:
+        row["inputs"] = recorded
+    _store(tmp_path, row)
+    assert sweep.finished_row(POINT, tmp_path, sweep.point_inputs(POINT)) is None
+
+
+def test_truncated_point_file_runs_again(tmp_path: Path) -> None:
+    (tmp_path / "points").mkdir()
+    (tmp_path / "points" / f"{sweep.point_key(POINT)}.json").write_text('{"scenario": "def')
+    assert sweep.finished_row(POINT, tmp_path, sweep.point_inputs(POINT)) is None
+
+
+def test_inputs_follow_weights_and_preset() -> None:
+    assert sweep.point_inputs(POINT) != sweep.point_inputs({**POINT, "cnn_variant": "googlenet_yolo"})
+    assert sweep.point_inputs(POINT) != sweep.point_inputs({**POINT, "preset": "authors"})
+    assert sweep.point_inputs(POINT) == sweep.point_inputs(dict(POINT))
