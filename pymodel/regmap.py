@@ -57,28 +57,23 @@ def _geometry(cfg: SnnConfig) -> dict[str, int]:
     return geometry(cfg)
 
 
+# run-time registers that carry a generated constant of the same name unchanged
+_SAME_AS_CONSTANT = (
+    "EPOCH_US", "EPOCH_EVENTS", "BINARY_MAP", "K_YAW", "K_PITCH", "K_FWD_H", "K_FWD_V", "JUMP_BINS_SQ",
+    "HOLD_COUNT", "GATE_PX_SQ", "CONFIRM_COUNT", "CNN_SCORE_Q", "NEAR_AREA_PX", "CNN_PERIOD_FAR",
+    "CNN_PERIOD_NEAR", "FUSION_HOLD_MAX",
+)
+
+
 def runtime_values(cfg: SnnConfig) -> dict[str, int]:
     """The value of every run-time register that runs the core as configured by `cfg`."""
-    g = cfg.gains
+    from pymodel.gen import constants  # the one mapping from SnnConfig to hardware integers
+
+    c = constants(cfg)
     return {
-        "EPOCH_MODE": int(cfg.epoch_mode == "count"),
-        "EPOCH_US": cfg.epoch_us,
-        "EPOCH_EVENTS": cfg.epoch_events,
-        "POLARITY": int(cfg.polarity in ("on", "both")) | int(cfg.polarity in ("off", "both")) << 1,
-        "BINARY_MAP": int(cfg.binary_map),
-        "K_YAW": g["yaw"],
-        "K_PITCH": g["pitch"],
-        "K_FWD_H": g["fwd_h"],
-        "K_FWD_V": g["fwd_v"],
-        "JUMP_BINS_SQ": cfg.jump_bins_sq,
-        "HOLD_COUNT": cfg.hold_count,
-        "GATE_PX_SQ": cfg.gate_px_sq,
-        "CONFIRM_COUNT": cfg.confirm_count,
-        "CNN_SCORE_Q": cfg.cnn_score_q,
-        "NEAR_AREA_PX": cfg.near_area_px,
-        "CNN_PERIOD_FAR": cfg.cnn_period_far,
-        "CNN_PERIOD_NEAR": cfg.cnn_period_near,
-        "FUSION_HOLD_MAX": cfg.fusion_hold_max_epochs,
+        "EPOCH_MODE": c["EPOCH_MODE_COUNT"],
+        "POLARITY": c["POLARITY_ON"] | c["POLARITY_OFF"] << 1,
+        **{name: c[name] for name in _SAME_AS_CONSTANT},
     }
 
 
