@@ -42,12 +42,12 @@ FRAME_W, FRAME_H = 640, 480
 
 # Per-variant training length: the small network gets more epochs for the same wall time. All use
 # whole-box object crops, scale jitter (30 % of crops downscaled by up to 2x, and boxes too large
-# for the crop always) and the GIoU term: see train.py.
+# for the crop always) and the GIoU term; the two larger ones also hard negatives: see train.py.
 _RECIPE = {"whole_box": True, "scale_p": 0.3, "scale_min": 0.5, "giou_weight": 1.0}
 TRAIN_CONFIGS: dict[str, TrainConfig] = {
     "squeezenet_yolo": TrainConfig(epochs=60, **_RECIPE),
-    "googlenet_yolo": TrainConfig(epochs=45, **_RECIPE),
-    "resnet_retina": TrainConfig(epochs=40, **_RECIPE),
+    "googlenet_yolo": TrainConfig(epochs=60, hard_negative_p=0.5, **_RECIPE),
+    "resnet_retina": TrainConfig(epochs=80, hard_negative_p=0.5, **_RECIPE),
 }
 CHECK_AP50_TOLERANCE = 0.03  # the test's tolerance on the check-set AP50 (rendering may differ slightly)
 
@@ -219,6 +219,10 @@ def _recipe(c: dict[str, Any]) -> str:
                  f"brightness +-{c.get('brightness', 20.0)}")
     if c.get("giou_weight", 0.0) > 0:
         parts.append(f"GIoU loss weight {c['giou_weight']}")
+    if c.get("hard_negative_p", 0.0) > 0:
+        parts.append(f"hard negatives: {c['hard_negative_p']:.0%} of background crops on mined false alarms "
+                     f"(top {c['mine_per_frame']} per frame, score >= {c['mine_min_score']}, "
+                     f"mined every {c['mine_every']} epochs)")
     return ", ".join(parts)
 
 

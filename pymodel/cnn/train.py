@@ -16,6 +16,14 @@ With ``whole_box`` an object crop holds the drone's whole box when it fits, and 
 filter; a box too large for the crop is always shrunk that way, so no size target is learnt from a
 box that the crop clipped. Both default to off (the old behaviour and random draws).
 
+Hard negatives (``hard_negative_p`` > 0): every ``mine_every`` epochs from epoch ``mine_every``, the
+model in eval mode scans every whole training frame and keeps, per frame, the centres of up to
+``mine_per_frame`` detections with score >= ``mine_min_score`` that overlap no drone box (IoU < 0.1):
+its current false alarms. A crop that is not an object crop is then centred (with jitter) on one of
+its frame's mined spots with probability ``hard_negative_p``. The detector's weakness is background
+texture that looks like a drone at one fixed spot of a frame; uniform crops meet such a spot
+rarely, mined crops every time. Off by default (the random draws of the other recipes unchanged).
+
 Augmentation, drawn per sample from the seeded generator: horizontal flip (p = 0.5) and a
 brightness / contrast jitter (x' = c (x - m) + m + b, c in [0.75, 1.25], b in [-20, 20] levels),
 which widens the simulator's lighting range. Scale variety comes from the simulator's varied prey
@@ -34,7 +42,7 @@ import numpy as np
 import torch
 from tqdm import tqdm
 
-from pymodel.cnn.boxes import decode, detection_loss, encode_targets
+from pymodel.cnn.boxes import decode, detection_loss, encode_targets, iou_cxcywh
 from pymodel.cnn.detector import MEAN, STD
 from pymodel.cnn.metrics import average_precision, top1_stats
 from pymodel.cnn.models import STRIDE, VARIANTS, build_model
@@ -60,6 +68,10 @@ class TrainConfig:
     scale_p: float = 0.0  # share of crops cut larger and downscaled (scale jitter) ...
     scale_min: float = 1.0  # ... by a factor log-uniform in [scale_min, 1]; also shrinks boxes too big to fit
     giou_weight: float = 0.0  # weight of the GIoU term of the loss (0: CenterNet L1 terms only)
+    hard_negative_p: float = 0.0  # share of background crops centred on a mined false alarm (0: off)
+    mine_every: int = 10  # epochs between two mining scans of the training frames
+    mine_per_frame: int = 3  # false alarms kept per frame
+    mine_min_score: float = 0.05  # a detection below this score is not worth a crop
 
 
 def seed_everything(seed: int, threads: int) -> None:
@@ -69,10 +81,13 @@ def seed_everything(seed: int, threads: int) -> None:
 
 
 def crop_offset(hw: tuple[int, int], crop: tuple[int, int], boxes: np.ndarray, rng: np.random.Generator,
-                object_p: float, whole_box: bool = False) -> tuple[int, int]:
+                object_p: float, whole_box: bool = False, spots: np.ndarray | None = None,
+                spot_p: float = 0.0) -> tuple[int, int]:
     """Top-left ``(y0, x0)`` of a crop: around a random drone centre with probability ``object_p``.
 
     With ``whole_box`` the crop holds that drone's whole box when it fits (else its centre only).
+    A crop that is not an object crop holds one of ``spots`` (``(k, 2)`` mined false-alarm centres
+    ``(x, y)``) with probability ``spot_p``, at least 8 px inside its border.
     """
     (h, w), (ch, cw) = hw, crop
     if len(boxes) and rng.random() < object_p:
@@ -87,6 +102,12 @@ def crop_offset(hw: tuple[int, int], crop: tuple[int, int], boxes: np.ndarray, r
         y_lo, y_hi = max(0.0, cy - ch + m), min(float(h - ch), cy - m)
         if x_lo <= x_hi and y_lo <= y_hi:
             return int(rng.uniform(y_lo, y_hi)), int(rng.uniform(x_lo, x_hi))
+    if spots is not None and len(spots) and rng.random() < spot_p:
+        sx, sy = spots[int(rng.integers(len(spots)))]
+        m = 8.0
+        x0 = min(max(rng.uniform(sx - cw + m, sx - m), 0.0), float(w - cw))
+        y0 = min(max(rng.uniform(sy - ch + m, sy - m), 0.0), float(h - ch))
+        return int(y0), int(x0)
     return int(rng.integers(0, h - ch + 1)), int(rng.integers(0, w - cw + 1))
 
 
@@ -122,15 +143,20 @@ def source_size(hw: tuple[int, int], crop: tuple[int, int], boxes: np.ndarray, r
 
 
 def augment(batch: np.ndarray, boxes: list[np.ndarray], rng: np.random.Generator,
-            cfg: TrainConfig) -> tuple[np.ndarray, list[np.ndarray]]:
-    """Crop, flip and photometric jitter of a uint8 ``(B, H, W, 3)`` batch; float32 images 0-255."""
+            cfg: TrainConfig, spots: list[np.ndarray] | None = None) -> tuple[np.ndarray, list[np.ndarray]]:
+    """Crop, flip and photometric jitter of a uint8 ``(B, H, W, 3)`` batch; float32 images 0-255.
+
+    ``spots[k]``: mined false-alarm centres of sample k, in the frame's pixels (hard negatives).
+    """
     hw = batch.shape[1:3]
     crop = cfg.crop_hw or hw
     out = np.empty((len(batch), crop[0], crop[1], 3), np.float32)
     new_boxes = []
     for k in range(len(batch)):
         src = source_size(hw, crop, boxes[k], rng, cfg) if cfg.crop_hw else crop
-        y0, x0 = crop_offset(hw, src, boxes[k], rng, cfg.object_crop_p, cfg.whole_box) if cfg.crop_hw else (0, 0)
+        spot = None if spots is None else spots[k]
+        y0, x0 = (crop_offset(hw, src, boxes[k], rng, cfg.object_crop_p, cfg.whole_box, spot, cfg.hard_negative_p)
+                  if cfg.crop_hw else (0, 0))
         img = batch[k, y0:y0 + src[0], x0:x0 + src[1]]
         b = crop_boxes(boxes[k], y0, x0, src) if cfg.crop_hw else boxes[k].copy()
         if src != crop:  # scale jitter: the same area filter as inference's downscale
@@ -162,6 +188,18 @@ def lr_at(step: int, total: int, cfg: TrainConfig) -> float:
     return cfg.lr * 0.5 * (1 + math.cos(math.pi * (step - warm) / max(1, total - warm)))
 
 
+def mine_false_alarms(model: torch.nn.Module, images: np.ndarray, boxes: list[np.ndarray],
+                      cfg: TrainConfig) -> list[np.ndarray]:
+    """Per frame, the ``(k, 2)`` centres of the model's strongest detections that hit no drone box."""
+    spots = []
+    for d, g in zip(predict(model, images, cfg.mine_min_score), boxes, strict=True):
+        if len(d) and len(g):
+            d = d[iou_cxcywh(d, g).max(1) < 0.1]
+        spots.append(d[:cfg.mine_per_frame, :2].copy())
+    model.train()
+    return spots
+
+
 def train_model(variant: str, images: np.ndarray, boxes: list[np.ndarray], cfg: TrainConfig,
                 progress: bool = True) -> tuple[torch.nn.Module, dict[str, Any]]:
     """Train ``variant`` on images already at its input size with boxes in input pixels.
@@ -189,12 +227,19 @@ def train_model(variant: str, images: np.ndarray, boxes: list[np.ndarray], cfg: 
     t0 = time.perf_counter()
     step = 0
     bar = tqdm(total=total, desc=f"train {variant}", unit="step", disable=not progress)
-    for _epoch in range(cfg.epochs):
+    spots: list[np.ndarray] | None = None
+    for epoch in range(cfg.epochs):
+        if cfg.hard_negative_p > 0 and epoch > 0 and epoch % cfg.mine_every == 0:
+            bar.set_description(f"train {variant} (mining)")
+            spots = mine_false_alarms(model, images, boxes, cfg)
+            history.setdefault("mined_per_frame", []).append(float(np.mean([len(p) for p in spots])))
+            bar.set_description(f"train {variant}")
         order = rng.permutation(n)
         losses = []
         for bi in range(per_epoch):
             idx = order[bi * cfg.batch_size:(bi + 1) * cfg.batch_size]
-            imgs, bxs = augment(images[idx], [boxes[i] for i in idx], rng, cfg)
+            imgs, bxs = augment(images[idx], [boxes[i] for i in idx], rng, cfg,
+                                None if spots is None else [spots[i] for i in idx])
             heat, reg, mask = encode_targets(bxs, grid, STRIDE)
             for g in opt.param_groups:
                 g["lr"] = lr_at(step, total, cfg)

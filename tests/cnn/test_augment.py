@@ -4,8 +4,9 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+import torch
 
-from pymodel.cnn.train import TrainConfig, augment, crop_boxes, crop_offset
+from pymodel.cnn.train import TrainConfig, augment, crop_boxes, crop_offset, mine_false_alarms
 
 
 def test_crop_boxes_shift_clip_and_drop():
@@ -62,3 +63,36 @@ def test_scale_jitter_shrinks_pixels_and_boxes_alike():
     ys, xs = np.nonzero(dark)
     assert abs(xs.mean() + 0.5 - cx) < 1.5 and abs(ys.mean() + 0.5 - cy) < 1.5
     assert abs(dark.sum() - w * h) < 0.1 * w * h, "the box covers the dark block, no more"
+
+
+def test_hard_negative_crops_hold_the_mined_spot():
+    rng = np.random.default_rng(2)
+    spots = np.array([[600.0, 20.0], [100.0, 300.0]])
+    seen = set()
+    for _ in range(200):
+        y0, x0 = crop_offset((480, 640), (128, 160), np.zeros((0, 4)), rng, object_p=0.7, spots=spots, spot_p=1.0)
+        inside = [k for k, (sx, sy) in enumerate(spots) if x0 + 8 <= sx <= x0 + 152 and y0 + 8 <= sy <= y0 + 120]
+        assert 0 <= y0 <= 480 - 128 and 0 <= x0 <= 640 - 160 and inside
+        seen.update(inside)
+    assert seen == {0, 1}
+
+
+class _FixedHead(torch.nn.Module):
+    """A 'network' whose head map has two confident peaks: at cell (4, 2) and at cell (10, 6)."""
+
+    def forward(self, x: torch.Tensor) -> torch.Tensor:
+        out = torch.full((x.shape[0], 5, x.shape[2] // 8, x.shape[3] // 8), -10.0)
+        out[:, 3:5] = 0.0  # 8 x 8 px boxes
+        out[:, 0, 2, 4] = 4.0
+        out[:, 0, 6, 10] = 3.0
+        out[:, 1:3, 2, 4] = out[:, 1:3, 6, 10] = 0.0  # centre at the cell's middle
+        return out
+
+
+def test_mining_keeps_the_confident_boxes_that_hit_no_drone():
+    imgs = np.zeros((2, 64, 128, 3), np.uint8)
+    boxes = [np.zeros((0, 4)), np.array([[36.0, 20.0, 8.0, 8.0]])]  # frame 1: a drone on the first peak
+    spots = mine_false_alarms(_FixedHead(), imgs, boxes, TrainConfig(mine_per_frame=3, mine_min_score=0.05))
+    np.testing.assert_allclose(spots[0], [[36.0, 20.0], [84.0, 52.0]])  # both peaks, best first
+    np.testing.assert_allclose(spots[1], [[84.0, 52.0]])  # the drone's peak is not a false alarm
+    assert mine_false_alarms(_FixedHead(), imgs, boxes, TrainConfig(mine_per_frame=1))[0].shape == (1, 2)
