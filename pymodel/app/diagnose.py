@@ -33,6 +33,7 @@ from pymodel.config import FLOW_FRAC_BITS, Phase, RecordKind, SnnConfig
 
 REPO = Path(__file__).resolve().parents[2]
 PREY_MARGIN_PX = 10  # an SNN position this close to the prey's box counts as "on the prey"
+ORACLE_HALF_PX = 100  # half side of the window centred on the true prey that `calibration` searches
 PHASE_NAMES = {
     Phase.NONE: "none",
     Phase.CNN: "cnn",
@@ -194,16 +195,43 @@ def position_sources(
     }
 
 
+def oracle_window_hit(cfg: SnnConfig, s2: np.ndarray, tx: float, ty: float) -> tuple[bool, float]:
+    """Layer 3 restricted to the layer-2 spikes within ORACLE_HALF_PX of the true prey centre.
+
+    Returns whether that windowed argmax is a hit, and the chance level: the share of the window's
+    (row bin, column bin) centres that are hits. If the hit rate over many epochs is near the
+    chance level, layer 2 holds no position information about the prey even where to look is
+    known (no tracking window, gate or layer-4 rule could then make the SNN find it).
+    """
+    from pymodel.app.metrics import HIT_HALF_WINDOW_PX
+
+    ys, xs = np.nonzero(s2)
+    keep = (np.abs(xs - tx) <= ORACLE_HALF_PX) & (np.abs(ys - ty) <= ORACLE_HALF_PX)
+    centres_x = np.arange(cfg.col_bins) * cfg.pool + cfg.pool // 2
+    centres_y = np.arange(cfg.row_bins) * cfg.pool + cfg.pool // 2
+    in_x = np.abs(centres_x - tx) <= ORACLE_HALF_PX
+    in_y = np.abs(centres_y - ty) <= ORACLE_HALF_PX
+    chance = float(np.mean(np.abs(centres_x[in_x] - tx) <= HIT_HALF_WINDOW_PX) *
+                   np.mean(np.abs(centres_y[in_y] - ty) <= HIT_HALF_WINDOW_PX)) if in_x.any() and in_y.any() else 0.0
+    if not keep.any():
+        return False, chance
+    col = int(np.argmax(np.bincount(xs[keep] // cfg.pool, minlength=cfg.col_bins)))
+    row = int(np.argmax(np.bincount(ys[keep] // cfg.pool, minlength=cfg.row_bins)))
+    hit = abs(centres_x[col] - tx) <= HIT_HALF_WINDOW_PX and abs(centres_y[row] - ty) <= HIT_HALF_WINDOW_PX
+    return bool(hit), chance
+
+
 def calibration(rec: Recording, cfg: SnnConfig, epochs: np.ndarray, every: int = 10) -> dict[str, Any]:
     """Line-neuron counts of the background and of the prey against the thresholds, on every
-    `every`-th epoch (numpy per epoch with the reference layer functions)."""
+    `every`-th epoch (numpy per epoch with the reference layer functions), and the oracle-window
+    test of layer 2 (`oracle_window_hit`)."""
     from pymodel.snn import reference as ref
 
     rc = rec.records
     l1 = ref.classify_events(rc, cfg).layer1
     part = ref.partition_epochs(rc, l1, cfg)
     depth_pos = np.flatnonzero(rc["kind"] == RecordKind.DEPTH)
-    _, in_view, box = rec.epoch_truth(epochs["t_end"].astype(np.int64))
+    truth, in_view, box = rec.epoch_truth(epochs["t_end"].astype(np.int64))
     ev_idx = np.flatnonzero(l1)
     ev_epoch = part.epoch_of[ev_idx]
     starts = np.searchsorted(ev_epoch, np.arange(len(epochs) + 1))
@@ -229,9 +257,12 @@ def calibration(rec: Recording, cfg: SnnConfig, epochs: np.ndarray, every: int =
         s_v, s_h = v > th_v, h > th_h
         s2 = s_v & s_h
         b = box[k]
+        oracle: dict[str, float] = {}
         if in_view[k] and np.all(np.isfinite(b)):
             prey = (xx >= b[0] - pad) & (xx < b[2] + pad) & (yy >= b[1] - pad) & (yy < b[3] + pad)
             core = (xx >= b[0]) & (xx < b[2]) & (yy >= b[1]) & (yy < b[3])
+            hit, chance = oracle_window_hit(cfg, s2, *truth[k])
+            oracle = {"oracle_window_hit": float(hit), "oracle_window_chance": chance}
         else:
             prey = core = np.zeros_like(s2)
         bg = ~prey
@@ -253,7 +284,10 @@ def calibration(rec: Recording, cfg: SnnConfig, epochs: np.ndarray, every: int =
                 "s2_prey": float(s2[prey].sum()),
                 "prey_v_max": float(v[core].max()) if core.any() else float("nan"),
                 "prey_h_max": float(h[core].max()) if core.any() else float("nan"),
+                "oracle_window_hit": float("nan"),
+                "oracle_window_chance": float("nan"),
             }
+            | oracle
         )
     if not rows:
         return {"epochs_sampled": 0}
@@ -266,6 +300,9 @@ def calibration(rec: Recording, cfg: SnnConfig, epochs: np.ndarray, every: int =
     s2p = np.array([r["s2_prey"] for r in rows])
     summary["epochs_prey_s2_exceeds_bg"] = float(np.mean(s2p > s2b))
     summary["epochs_with_prey_s2"] = float(np.mean(s2p > 0))
+    for key in ("oracle_window_hit", "oracle_window_chance"):  # rates: means, not medians
+        vals = np.array([r[key] for r in rows], np.float64)
+        summary[key] = float(np.nanmean(vals)) if np.isfinite(vals).any() else float("nan")
     return summary
 
 
@@ -362,7 +399,7 @@ SNN_FIELDS = (
 )  # fields that change layers 1-3 (or layer 4)
 
 
-def parse_grid(items: list[str]) -> dict[str, list[Any]]:
+def parse_grid(items: list[str], option: str = "--grid") -> dict[str, list[Any]]:
     """`field=v1,v2,...` items -> {field: [values]} typed like the SnnConfig defaults."""
     from pymodel.errors import InputError
 
@@ -371,7 +408,7 @@ def parse_grid(items: list[str]) -> dict[str, list[Any]]:
     for item in items:
         name, _, values = item.partition("=")
         if name not in fields or not values:
-            raise InputError("--grid", item, "expected <SnnConfig field>=v1,v2,...")
+            raise InputError(option, item, "expected <SnnConfig field>=v1,v2,...")
         default = getattr(SnnConfig, name)
         conv = {bool: lambda s: s.lower() in ("1", "true", "yes"), int: int, float: float, str: str}[
             type(default)
@@ -379,7 +416,7 @@ def parse_grid(items: list[str]) -> dict[str, list[Any]]:
         try:
             grid[name] = [conv(v) for v in values.split(",")]
         except ValueError:
-            raise InputError("--grid", item, f"values must be {type(default).__name__}") from None
+            raise InputError(option, item, f"values must be {type(default).__name__}") from None
     return grid
 
 
@@ -528,6 +565,8 @@ def add_parser(sub) -> None:
             q.add_argument(
                 "--calib-every", type=int, default=10, help="calibration on every n-th epoch (0: off)"
             )
+            q.add_argument("--set", nargs="+", default=[], metavar="FIELD=VALUE",
+                           help="SnnConfig overrides after the preset (e.g. epoch_us=5000)")
         if name == "sweep":
             q.add_argument("--grid", nargs="+", required=True, help="field=v1,v2,... (SnnConfig fields)")
             q.add_argument("--top", type=int, default=20)
@@ -554,8 +593,15 @@ def main(args: argparse.Namespace) -> int:
         recs = [load(Path(f)) for f in args.recordings]
         over = _preset(args.preset)
         if args.diag_command == "analyze":
-            for rec in recs:
-                cfg = rec.snn_cfg.replace(**over)
+            sets = parse_grid(args.set, "--set")
+            if any(len(v) != 1 for v in sets.values()):
+                raise InputError("--set", " ".join(args.set), "one value per field")
+            over |= {k: v[0] for k, v in sets.items()}
+            for rec, path in zip(recs, args.recordings, strict=True):
+                try:
+                    cfg = rec.snn_cfg.replace(**over)
+                except ValueError as exc:
+                    raise InputError("--set", " ".join(args.set), f"{exc} (recording {path})") from None
                 print(json.dumps(analyze(rec, cfg, args.calib_every), indent=1, default=float))
         elif args.diag_command == "scores":
             print(_markdown(cnn_scores(recs)))

@@ -88,6 +88,20 @@ def test_analyze_finds_the_blob_and_attributes_phases():
     assert cal["bg_v_p99"] <= 1.0 and cal["bg_spike_v"] == 0.0  # isolated background events never spike
     assert cal["prey_v_max"] == 15.0  # 3 events x 12 rows, saturated at the 4-bit counter's 15
     assert cal["epochs_prey_s2_exceeds_bg"] == 1.0
+    assert cal["oracle_window_hit"] == 1.0 and cal["oracle_window_chance"] < 0.9  # the window is cut at the border
+
+
+def test_oracle_window_follows_the_strongest_spikes_inside_the_window():
+    cfg = SnnConfig()
+    s2 = np.zeros((cfg.height, cfg.width), bool)
+    s2[200:206, 300:306] = True  # 36 spikes on the prey at (303, 203)
+    hit, chance = D.oracle_window_hit(cfg, s2, 303.0, 203.0)
+    assert hit and chance == pytest.approx((10 / 20) ** 2)  # 10 of the 20 bin centres per axis are hits
+    s2[150:160, 380:400] = True  # 200 background spikes about 85 px to the right, inside the window: they win
+    assert not D.oracle_window_hit(cfg, s2, 303.0, 203.0)[0]
+    s2[:, :] = False
+    s2[0:20, 0:40] = True  # outside the window: ignored, nothing left to pick
+    assert D.oracle_window_hit(cfg, s2, 303.0, 203.0) == (False, chance)
 
 
 def test_false_alarms_pull_the_fused_output_unless_the_threshold_rejects_them():
@@ -125,3 +139,16 @@ def test_parse_grid_types_and_errors():
         D.parse_grid(["no_such_field=1"])
     with pytest.raises(InputError, match="int"):
         D.parse_grid(["gate_px_sq=abc"])
+
+
+def test_analyze_set_overrides_are_checked(tmp_path, capsys):
+    from pymodel.cli import main
+
+    D.save(_recording(), tmp_path / "r.npz")
+    assert main(["diagnose", "analyze", str(tmp_path / "r.npz"), "--set", "epoch_us=abc"]) == 2
+    assert "--set: epoch_us=abc: values must be int" in capsys.readouterr().err
+    assert main(["diagnose", "analyze", str(tmp_path / "r.npz"), "--set", "epoch_us=0"]) == 2
+    assert "epoch_us" in capsys.readouterr().err
+    assert main(["diagnose", "analyze", str(tmp_path / "r.npz"), "--calib-every", "0",
+                 "--set", "epoch_us=2000"]) == 0
+    assert '"epochs"' in capsys.readouterr().out
