@@ -53,6 +53,7 @@ class ChaseSettings:
     # chase from hover (the acceleration pitch tilts the camera), but on the DEV chases the slower
     # approach cost the CNN its detections (docs/closed_loop.md): off by default
     speed_slew_mps2: float = 0.0
+    cruise_speed_mps: float = PursuitGains.v_far_mps  # pursuit: forward speed toward a far (small-box) target
     progress: bool = True
 
 
@@ -144,7 +145,7 @@ def run_chase(scenario, seed: int, settings: ChaseSettings = ChaseSettings(), de
     model = EventModel(cfg)
     emu = DvsEmulator(settings.width, settings.height, preset=settings.emulator_preset, seed=seed)
     gains = PursuitGains(near_area_px=cfg.near_area_px, search_after_s=settings.search_after_s,
-                         speed_slew_mps2=settings.speed_slew_mps2)
+                         speed_slew_mps2=settings.speed_slew_mps2, v_far_mps=settings.cruise_speed_mps)
     step_s = 1.0 / scenario.sensors.render_hz
     speed_lsb = cfg.speed_lsb_per_mps
 

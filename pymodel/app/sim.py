@@ -35,6 +35,8 @@ def add_parser(sub) -> None:
     p.add_argument("--rtl-epochs", type=int, default=200,
                    help="epochs of the recorded stream replayed through the RTL (0: skip, -1: all)")
     p.add_argument("--rtl-sim", default="verilator", choices=["verilator", "icarus"])
+    p.add_argument("--cruise-speed", type=float, default=None, metavar="MPS",
+                   help="pursuit forward speed toward a far target (default: PursuitGains.v_far_mps, 5 m/s)")
     p.add_argument("--no-video", action="store_true")
     p.add_argument("--quiet", action="store_true", help="no progress bars")
     p.set_defaults(func=main)
@@ -66,6 +68,8 @@ def main(args: argparse.Namespace) -> int:
 
         scenario = load_scenario(args.scenario)
         preset_overrides(args.preset or DEFAULT_PRESET)
+        if args.cruise_speed is not None and not 0 < args.cruise_speed <= 20:
+            raise InputError("--cruise-speed", str(args.cruise_speed), "must be in (0, 20] m/s")
     except InputError as exc:
         print(f"error: {exc}", file=sys.stderr)
         return 2
@@ -85,8 +89,10 @@ def run_and_report(scenario, name: str, args: argparse.Namespace, out: Path) -> 
     t0 = time.perf_counter()
     variant = args.cnn or DEFAULT_CNN_VARIANT
     preset = getattr(args, "preset", None) or DEFAULT_PRESET
+    cruise = getattr(args, "cruise_speed", None)
     settings = ChaseSettings(width=args.width, height=args.height, epoch_us=args.epoch_us, cnn_variant=variant,
-                             duration_s=args.duration, progress=not args.quiet, snn_overrides=preset_overrides(preset))
+                             duration_s=args.duration, progress=not args.quiet, snn_overrides=preset_overrides(preset),
+                             **({} if cruise is None else {"cruise_speed_mps": cruise}))
     detector = load_detector(variant)
     print(f"[1/4] closed-loop chase: scenario {name}, seed {args.seed}, CNN {detector.variant}, preset {preset}",
           flush=True)
@@ -101,6 +107,7 @@ def run_and_report(scenario, name: str, args: argparse.Namespace, out: Path) -> 
         "scenario": name,
         "seed": args.seed,
         "preset": preset,
+        "cruise_speed_mps": settings.cruise_speed_mps,
         "snn_config": log.snn_cfg.to_dict(),
         **metrics,
         **rtl,

@@ -114,3 +114,12 @@ def test_cut_stream_closes_the_last_epoch():
     rec = R.merge(R.tick_records([500, 2500, 4200]))
     cut = cut_stream(rec, 1000, 3)
     assert cut["t"].tolist() == [500, 2500, 3000]
+
+
+def test_cruise_speed_caps_the_pursuit_speed(chase):
+    log, detector = chase
+    from pymodel.sim import load_scenario
+
+    assert log.commands[:, 0].max() > 2.0  # the default cruise speed (5 m/s) toward the small far box
+    slow = run_chase(load_scenario("default"), 0, dataclasses.replace(SETTINGS, cruise_speed_mps=2.0), detector)
+    assert slow.commands[:, 0].max() <= 2.0 + 1e-9
