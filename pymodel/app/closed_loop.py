@@ -108,14 +108,27 @@ def detection_record(t_us: int, det) -> np.ndarray:
                          [score_q(det.score)])
 
 
-def snn_config_for(settings: ChaseSettings, sim) -> SnnConfig:
-    """The SNN configuration matching the simulator's sensors (size, IMU scale)."""
+def fusion_hold_for(cfg: SnnConfig, cnn_latency_us: int) -> int:
+    """Epochs a held fused position must last for a CNN fix to survive until the next can arrive.
+
+    A request finds the CNN busy and is dropped until the running inference ends, so two results
+    are at most the latency plus one request period apart. A shorter hold drops every CNN fix
+    before the next one (resnet_retina: 84 ms against the 64-epoch hold), a longer one is kept.
+    """
+    interval = -(-cnn_latency_us // cfg.effective_epoch_us) + max(cfg.cnn_period_far, cfg.cnn_period_near)
+    return min(max(cfg.fusion_hold_max_epochs, interval), (1 << 16) - 1)
+
+
+def snn_config_for(settings: ChaseSettings, sim, cnn_latency_us: int = 0) -> SnnConfig:
+    """The SNN configuration matching the simulator's sensors (size, IMU scale), with the preset,
+    and a fusion hold long enough for the CNN's result interval (`fusion_hold_for`)."""
     fields = {
         "width": settings.width, "height": settings.height, "epoch_us": settings.epoch_us,
         "gyro_lsb_per_dps": float(sim.imu_spec.gyro_lsb_per_dps),
     }
     fields.update(dict(settings.snn_overrides))
-    return SnnConfig(**fields)
+    cfg = SnnConfig(**fields)
+    return cfg.replace(fusion_hold_max_epochs=fusion_hold_for(cfg, cnn_latency_us))
 
 
 def run_chase(scenario, seed: int, settings: ChaseSettings = ChaseSettings(), detector=None) -> ChaseLog:
@@ -141,7 +154,7 @@ def run_chase(scenario, seed: int, settings: ChaseSettings = ChaseSettings(), de
         latency_us = int(round(fpga_latency_ms(detector.variant) * 1000))
 
     sim = ChaseSim(scenario, settings.width, settings.height, seed=seed)
-    cfg = snn_config_for(settings, sim)
+    cfg = snn_config_for(settings, sim, latency_us)
     model = EventModel(cfg)
     emu = DvsEmulator(settings.width, settings.height, preset=settings.emulator_preset, seed=seed)
     gains = PursuitGains(near_area_px=cfg.near_area_px, search_after_s=settings.search_after_s,

@@ -50,7 +50,8 @@ def point_key(p: dict[str, Any]) -> str:
 
 
 def point_inputs(p: dict[str, Any]) -> str:
-    """What a point's result depends on beyond its key: the CNN weights and the preset's values.
+    """What a point's result depends on beyond its key: the CNN weights, the preset's values and the
+    fusion hold the closed loop derives from the CNN latency (`closed_loop.fusion_hold_for`).
 
     A finished point whose recorded inputs differ (retrained weights, a changed preset) is stale
     and runs again, so a resumed sweep never mixes results of two models.
@@ -58,8 +59,15 @@ def point_inputs(p: dict[str, Any]) -> str:
     from pymodel.app.presets import preset_overrides
     from pymodel.cnn.detector import weights_path
 
+    from pymodel.app.closed_loop import fusion_hold_for
+    from pymodel.cnn.latency import fpga_latency_ms
+    from pymodel.config import SnnConfig
+
     weights = hashlib.sha256(weights_path(p["cnn_variant"]).read_bytes()).hexdigest()[:16]
-    return f"weights:{weights} preset:{json.dumps(preset_overrides(p.get('preset', 'authors')))}"
+    preset = preset_overrides(p.get("preset", "authors"))
+    cfg = SnnConfig(epoch_us=p["epoch_us"], **dict(preset))
+    hold = fusion_hold_for(cfg, int(round(fpga_latency_ms(p["cnn_variant"]) * 1000)))
+    return f"weights:{weights} preset:{json.dumps(preset)} hold:{hold}"
 
 
 def finished_row(p: dict[str, Any], out: Path, inputs: str) -> dict[str, Any] | None:

@@ -37,3 +37,15 @@ def test_sensor_config_drops_the_preset_but_keeps_the_sensor():
 def test_unknown_preset_is_a_clear_error():
     with pytest.raises(InputError, match="unknown closed-loop preset"):
         preset_overrides("nope")
+
+
+def test_fusion_hold_covers_the_cnn_result_interval():
+    from pymodel.app.closed_loop import fusion_hold_for
+
+    cfg = SnnConfig()  # 1 ms epochs, request periods 8 / 16 epochs, hold 64
+    assert fusion_hold_for(cfg, 7838) == 64  # googlenet_yolo: 8 + 16 epochs between results, 64 kept
+    assert fusion_hold_for(cfg, 83905) == 84 + 16  # resnet_retina: its fixes must outlast 84 ms
+    assert fusion_hold_for(cfg.replace(epoch_us=500), 83905) == 168 + 16
+    assert fusion_hold_for(cfg, 10**9) == 65535  # the 16-bit age counter
+    slow = snn_config_for(ChaseSettings(snn_overrides=preset_overrides("chase")), _Sim, 83905)
+    assert slow.fusion_hold_max_epochs == 100 and slow.gate_px_sq == 900

@@ -43,3 +43,12 @@ def test_inputs_follow_weights_and_preset() -> None:
     assert sweep.point_inputs(POINT) != sweep.point_inputs({**POINT, "cnn_variant": "googlenet_yolo"})
     assert sweep.point_inputs(POINT) != sweep.point_inputs({**POINT, "preset": "authors"})
     assert sweep.point_inputs(POINT) == sweep.point_inputs(dict(POINT))
+
+
+def test_inputs_follow_the_hold_derived_from_the_cnn_latency(monkeypatch) -> None:
+    from pymodel.cnn import latency
+
+    before = sweep.point_inputs(POINT)
+    assert "hold:64" in before  # squeezenet_yolo: 1 ms latency, the preset's hold stands
+    monkeypatch.setattr(latency, "fpga_latency_ms", lambda variant: 200.0)
+    assert "hold:216" in sweep.point_inputs(POINT)  # a slower CNN: a longer hold, so the point is stale
