@@ -35,6 +35,8 @@ def add_parser(sub) -> None:
     p.add_argument("--rtl-epochs", type=int, default=200,
                    help="epochs of the recorded stream replayed through the RTL (0: skip, -1: all)")
     p.add_argument("--rtl-sim", default="verilator", choices=["verilator", "icarus"])
+    p.add_argument("--set", nargs="+", default=[], metavar="FIELD=VALUE",
+                   help="SnnConfig overrides applied after the preset (e.g. cnn_score_threshold=0.4)")
     p.add_argument("--cruise-speed", type=float, default=None, metavar="MPS",
                    help="pursuit forward speed toward a far target (default: PursuitGains.v_far_mps, 5 m/s)")
     p.add_argument("--no-video", action="store_true")
@@ -55,6 +57,23 @@ def _fmt(v: Any) -> str:
     return str(v)
 
 
+def _sets(args: argparse.Namespace) -> dict[str, Any]:
+    """The --set overrides, typed and checked (an InputError names the bad item)."""
+    from pymodel.app.diagnose import parse_grid
+    from pymodel.config import SnnConfig
+    from pymodel.errors import InputError
+
+    sets = parse_grid(getattr(args, "set", []), "--set")
+    if any(len(v) != 1 for v in sets.values()):
+        raise InputError("--set", " ".join(args.set), "one value per field")
+    over = {k: v[0] for k, v in sets.items()}
+    try:
+        SnnConfig(**over)
+    except ValueError as exc:
+        raise InputError("--set", " ".join(args.set), str(exc)) from None
+    return over
+
+
 def main(args: argparse.Namespace) -> int:
     from pymodel.errors import InputError
 
@@ -68,6 +87,7 @@ def main(args: argparse.Namespace) -> int:
 
         scenario = load_scenario(args.scenario)
         preset_overrides(args.preset or DEFAULT_PRESET)
+        _sets(args)
         if args.cruise_speed is not None and not 0 < args.cruise_speed <= 20:
             raise InputError("--cruise-speed", str(args.cruise_speed), "must be in (0, 20] m/s")
     except InputError as exc:
@@ -90,8 +110,9 @@ def run_and_report(scenario, name: str, args: argparse.Namespace, out: Path) -> 
     variant = args.cnn or DEFAULT_CNN_VARIANT
     preset = getattr(args, "preset", None) or DEFAULT_PRESET
     cruise = getattr(args, "cruise_speed", None)
+    overrides = tuple(sorted({**dict(preset_overrides(preset)), **_sets(args)}.items()))
     settings = ChaseSettings(width=args.width, height=args.height, epoch_us=args.epoch_us, cnn_variant=variant,
-                             duration_s=args.duration, progress=not args.quiet, snn_overrides=preset_overrides(preset),
+                             duration_s=args.duration, progress=not args.quiet, snn_overrides=overrides,
                              **({} if cruise is None else {"cruise_speed_mps": cruise}))
     detector = load_detector(variant)
     print(f"[1/4] closed-loop chase: scenario {name}, seed {args.seed}, CNN {detector.variant}, preset {preset}",
@@ -107,6 +128,7 @@ def run_and_report(scenario, name: str, args: argparse.Namespace, out: Path) -> 
         "scenario": name,
         "seed": args.seed,
         "preset": preset,
+        "snn_set": _sets(args),
         "cruise_speed_mps": settings.cruise_speed_mps,
         "snn_config": log.snn_cfg.to_dict(),
         **metrics,

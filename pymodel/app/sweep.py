@@ -56,10 +56,9 @@ def point_inputs(p: dict[str, Any]) -> str:
     A finished point whose recorded inputs differ (retrained weights, a changed preset) is stale
     and runs again, so a resumed sweep never mixes results of two models.
     """
+    from pymodel.app.closed_loop import fusion_hold_for
     from pymodel.app.presets import preset_overrides
     from pymodel.cnn.detector import weights_path
-
-    from pymodel.app.closed_loop import fusion_hold_for
     from pymodel.cnn.latency import fpga_latency_ms
     from pymodel.config import SnnConfig
 
