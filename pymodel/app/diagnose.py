@@ -420,6 +420,21 @@ def parse_grid(items: list[str], option: str = "--grid") -> dict[str, list[Any]]
     return grid
 
 
+def parse_overrides(items: list[str], option: str = "--set") -> dict[str, Any]:
+    """`field=value` items -> {field: value}, typed like parse_grid and checked as an SnnConfig."""
+    from pymodel.errors import InputError
+
+    grid = parse_grid(items, option)
+    if any(len(v) != 1 for v in grid.values()):
+        raise InputError(option, " ".join(items), "one value per field")
+    over = {k: v[0] for k, v in grid.items()}
+    try:
+        SnnConfig(**over)
+    except ValueError as exc:
+        raise InputError(option, " ".join(items), str(exc)) from None
+    return over
+
+
 def sweep(
     recs: list[Recording], grid: dict[str, list[Any]], base: dict[str, Any] | None = None
 ) -> list[dict[str, Any]]:
@@ -593,10 +608,7 @@ def main(args: argparse.Namespace) -> int:
         recs = [load(Path(f)) for f in args.recordings]
         over = _preset(args.preset)
         if args.diag_command == "analyze":
-            sets = parse_grid(args.set, "--set")
-            if any(len(v) != 1 for v in sets.values()):
-                raise InputError("--set", " ".join(args.set), "one value per field")
-            over |= {k: v[0] for k, v in sets.items()}
+            over |= parse_overrides(args.set)
             for rec, path in zip(recs, args.recordings, strict=True):
                 try:
                     cfg = rec.snn_cfg.replace(**over)

@@ -59,19 +59,9 @@ def _fmt(v: Any) -> str:
 
 def _sets(args: argparse.Namespace) -> dict[str, Any]:
     """The --set overrides, typed and checked (an InputError names the bad item)."""
-    from pymodel.app.diagnose import parse_grid
-    from pymodel.config import SnnConfig
-    from pymodel.errors import InputError
+    from pymodel.app.diagnose import parse_overrides
 
-    sets = parse_grid(getattr(args, "set", []), "--set")
-    if any(len(v) != 1 for v in sets.values()):
-        raise InputError("--set", " ".join(args.set), "one value per field")
-    over = {k: v[0] for k, v in sets.items()}
-    try:
-        SnnConfig(**over)
-    except ValueError as exc:
-        raise InputError("--set", " ".join(args.set), str(exc)) from None
-    return over
+    return parse_overrides(getattr(args, "set", []))
 
 
 def main(args: argparse.Namespace) -> int:
