@@ -11,7 +11,8 @@
   MOG2 subtractor on the frame camera, the centroid of the largest foreground blob, available after
   the measured CPU time.
 - authors_compat: the authors' configuration of layers 1-4 and the fusion (SnnConfig's defaults on
-  the run's sensor: `sensor_config`) replayed on the same record stream.
+  the run's sensor: `sensor_config`, with the fused run's CNN-latency hold: the hold is ours, not
+  the authors') replayed on the same record stream.
 """
 
 from __future__ import annotations
@@ -33,6 +34,15 @@ SENSOR_FIELDS = ("width", "height", "epoch_mode", "epoch_us", "epoch_events", "n
 def sensor_config(cfg: SnnConfig) -> SnnConfig:
     """SnnConfig's defaults (the authors' constants) on the sensor and epoch of `cfg`."""
     return SnnConfig(**{name: getattr(cfg, name) for name in SENSOR_FIELDS})
+
+
+def authors_config(cfg: SnnConfig, cnn_latency_us: int) -> SnnConfig:
+    """The authors' baseline config for a run: `sensor_config` with the run's CNN-latency hold
+    (`closed_loop.fusion_hold_for`; the expiry of a held position is ours, not the authors')."""
+    from pymodel.app.closed_loop import fusion_hold_for
+
+    auth = sensor_config(cfg)
+    return auth.replace(fusion_hold_max_epochs=fusion_hold_for(auth, cnn_latency_us))
 
 
 def snn_only(epochs: np.ndarray) -> Track:

@@ -28,7 +28,8 @@ def evaluate(log, detector) -> tuple[dict[str, Any], dict[str, Track]]:
                                   baselines.CNN_ONLY_SCORE_THRESHOLD),
     }
     tracks["vibe"], vibe_ms = baselines.background_subtraction(log.frames, t_end)
-    compat = baselines.authors_compat(log.records, log.depth_maps, baselines.sensor_config(log.snn_cfg))
+    auth = baselines.authors_config(log.snn_cfg, log.stats["cnn_latency_us"])
+    compat = baselines.authors_compat(log.records, log.depth_maps, auth)
     tracks["authors"] = baselines.fused(compat[: len(epochs)]) if len(compat) >= len(epochs) else Track(
         np.zeros(len(epochs), bool), np.zeros(len(epochs)), np.zeros(len(epochs)))
     summary = {name: summarize(tr, truth_xy, in_view) for name, tr in tracks.items()}

@@ -2,7 +2,7 @@
 
 import pytest
 
-from pymodel.app.baselines import CNN_ONLY_SCORE_THRESHOLD, sensor_config
+from pymodel.app.baselines import CNN_ONLY_SCORE_THRESHOLD, authors_config, sensor_config
 from pymodel.app.closed_loop import ChaseSettings, snn_config_for
 from pymodel.app.presets import DEFAULT_PRESET, PRESETS, preset_overrides
 from pymodel.config import SnnConfig
@@ -49,3 +49,10 @@ def test_fusion_hold_covers_the_cnn_result_interval():
     assert fusion_hold_for(cfg, 10**9) == 65535  # the 16-bit age counter
     slow = snn_config_for(ChaseSettings(snn_overrides=preset_overrides("chase")), _Sim, 83905)
     assert slow.fusion_hold_max_epochs == 100 and slow.gate_px_sq == 900
+
+
+def test_authors_baseline_gets_the_runs_cnn_latency_hold():
+    cfg = SnnConfig(epoch_us=1000).replace(**PRESETS["chase"])
+    slow = authors_config(cfg, 83905)
+    assert slow.fusion_hold_max_epochs == 100 and slow.gate_px_sq == 15000  # the hold, not the preset
+    assert authors_config(cfg, 7838) == sensor_config(cfg)
