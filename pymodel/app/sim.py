@@ -100,7 +100,8 @@ def run_and_report(scenario, name: str, args: argparse.Namespace, out: Path) -> 
     variant = args.cnn or DEFAULT_CNN_VARIANT
     preset = getattr(args, "preset", None) or DEFAULT_PRESET
     cruise = getattr(args, "cruise_speed", None)
-    overrides = tuple(sorted({**dict(preset_overrides(preset)), **_sets(args)}.items()))
+    sets = _sets(args)
+    overrides = tuple(sorted({**dict(preset_overrides(preset)), **sets}.items()))
     settings = ChaseSettings(width=args.width, height=args.height, epoch_us=args.epoch_us, cnn_variant=variant,
                              duration_s=args.duration, progress=not args.quiet, snn_overrides=overrides,
                              **({} if cruise is None else {"cruise_speed_mps": cruise}))
@@ -118,7 +119,7 @@ def run_and_report(scenario, name: str, args: argparse.Namespace, out: Path) -> 
         "scenario": name,
         "seed": args.seed,
         "preset": preset,
-        "snn_set": _sets(args),
+        "snn_set": sets,
         "cruise_speed_mps": settings.cruise_speed_mps,
         "snn_config": log.snn_cfg.to_dict(),
         **metrics,

@@ -190,7 +190,10 @@ def lr_at(step: int, total: int, cfg: TrainConfig) -> float:
 
 def mine_false_alarms(model: torch.nn.Module, images: np.ndarray, boxes: list[np.ndarray],
                       cfg: TrainConfig) -> list[np.ndarray]:
-    """Per frame, the ``(k, 2)`` centres of the model's strongest detections that hit no drone box."""
+    """Per frame, the ``(k, 2)`` centres of the model's strongest detections that hit no drone box.
+
+    Runs the model in eval mode and leaves it in train mode (it is called between training epochs).
+    """
     spots = []
     for d, g in zip(predict(model, images, cfg.mine_min_score), boxes, strict=True):
         if len(d) and len(g):
