@@ -26,7 +26,7 @@ def _eval(args: argparse.Namespace) -> int:
 
     det = load_detector(args.variant, args.weights)
     frames, boxes, dropped = load_set(Path(args.data), det.input_hw, progress=not args.quiet)
-    res = evaluate(det.model, frames, boxes, args.score_threshold)
+    res = evaluate(det.model, frames, boxes, args.score_threshold, by_size=args.by_size)
     res["dropped_annotations"] = dropped
     print(json.dumps(res, indent=1))
     return 0
@@ -97,6 +97,7 @@ def add_parser(subparsers) -> None:
     e.add_argument("--data", required=True, help="folder with annotations.json and images/")
     e.add_argument("--weights", help="checkpoint (default: the shipped weights)")
     e.add_argument("--score-threshold", type=float, default=0.15)
+    e.add_argument("--by-size", action="store_true", help="also AP50 / hit rate per prey-size bin")
     e.add_argument("--quiet", action="store_true")
     e.set_defaults(func=_run(_eval))
 

@@ -1,4 +1,4 @@
-"""Detection metrics on a set of frames: AP50, top-1 hit rate and false-alarm rate.
+"""Detection metrics on a set of frames: AP50, top-1 hit rate, false-alarm rate, and both by prey size.
 
 All functions take per-frame lists: ``gts[f]`` a ``(g, 4)`` array of ground-truth ``(cx, cy, w, h)``
 (g may be 0: no prey in view) and ``dets[f]`` a ``(k, 5)`` array ``(cx, cy, w, h, score)`` sorted by
@@ -97,3 +97,31 @@ def top1_stats(gts: list[np.ndarray], dets: list[np.ndarray], score_threshold: f
         n_with_prey=n_pos,
         n_without_prey=n_neg,
     )
+
+
+SIZE_BIN_EDGES_PX = (0.0, 6.0, 15.0, 40.0, float("inf"))  # short side of the prey box, 640 x 480 pixels
+
+
+def by_prey_size(gts: list[np.ndarray], dets: list[np.ndarray], score_threshold: float,
+                 px_scale: float = 1.0, edges: tuple[float, ...] = SIZE_BIN_EDGES_PX) -> list[dict]:
+    """AP50 and top-1 hit rate over the frames whose prey box falls in each short-side bin.
+
+    A frame goes to the bin of its largest ground-truth box's short side times ``px_scale`` (to
+    express input pixels in 640 x 480 pixels). Frames without a prey are left out, so a bin's AP50
+    shows how well prey of that size is found and boxed, not the false alarms on empty frames
+    (those count in the whole-set AP50).
+    """
+    shorts = [float(np.min(np.asarray(g, np.float64).reshape(-1, 4)[:, 2:4], axis=1).max()) * px_scale
+              if len(g) else None for g in gts]
+    rows = []
+    for lo, hi in zip(edges[:-1], edges[1:]):
+        idx = [i for i, s in enumerate(shorts) if s is not None and lo <= s < hi]
+        g = [gts[i] for i in idx]
+        d = [dets[i] for i in idx]
+        rows.append({
+            "short_side_px": [lo, hi if np.isfinite(hi) else None],  # None: no upper edge (JSON has no inf)
+            "n_frames": len(idx),
+            "ap50": average_precision(g, d, 0.5) if idx else float("nan"),
+            "hit_rate": top1_stats(g, d, score_threshold).hit_rate if idx else float("nan"),
+        })
+    return rows

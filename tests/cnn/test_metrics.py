@@ -7,7 +7,7 @@ import math
 import numpy as np
 import pytest
 
-from pymodel.cnn.metrics import average_precision, top1_stats
+from pymodel.cnn.metrics import average_precision, by_prey_size, top1_stats
 
 GT = [np.array([[50.0, 50.0, 20.0, 20.0]]), np.array([[100.0, 80.0, 30.0, 30.0]]), np.zeros((0, 4))]
 
@@ -45,3 +45,15 @@ def test_top1_hit_miss_alarm():
     st = top1_stats(GT, dets, 0.6)
     assert (st.hit_rate, st.miss_rate, st.false_alarm_rate) == (0.0, 0.5, 0.0)
     assert (st.n_with_prey, st.n_without_prey) == (2, 1)
+
+
+def test_by_prey_size_bins_frames_by_the_short_side_in_full_frame_pixels():
+    # GT short sides 20 and 30 px; at px_scale 0.25 (a 4x larger input) they count as 5 and 7.5 px
+    dets = [np.array([[50, 50, 20, 20, 0.9]]), np.array([[130, 80, 30, 30, 0.8]]), np.array([[9, 9, 5, 5, 0.99]])]
+    rows = by_prey_size(GT, dets, 0.15, px_scale=0.25)
+    assert [r["short_side_px"] for r in rows] == [[0.0, 6.0], [6.0, 15.0], [15.0, 40.0], [40.0, None]]
+    assert [r["n_frames"] for r in rows] == [1, 1, 0, 0]  # the prey-free frame is in no bin
+    assert rows[0]["ap50"] == pytest.approx(1.0) and rows[0]["hit_rate"] == 1.0
+    assert rows[1]["ap50"] == 0.0 and rows[1]["hit_rate"] == 0.0  # 30 px off: IoU 0, centre outside
+    assert math.isnan(rows[2]["ap50"]) and math.isnan(rows[3]["hit_rate"])
+    assert [r["n_frames"] for r in by_prey_size(GT, dets, 0.15)] == [0, 0, 2, 0]  # 20 and 30 px

@@ -53,9 +53,10 @@ def test_training_learns_squares():
     model, hist = train_model(VARIANT, imgs, boxes, cfg, progress=False)
     assert hist["epoch_loss"][-1] < 0.5 * hist["epoch_loss"][0], hist["epoch_loss"]
     test_imgs, test_boxes = squares(30, 2)
-    res = evaluate(model, test_imgs, test_boxes)
+    res = evaluate(model, test_imgs, test_boxes, by_size=True)
     assert res["ap50"] > 0.6, res
     assert res["hit_rate"] > 0.7, res
+    assert sum(r["n_frames"] for r in res["by_size"]) == res["n_with_prey"]
 
 
 def test_wrong_input_size_rejected():
