@@ -23,6 +23,7 @@ from tqdm import tqdm
 
 from pymodel.app.baselines import CNN_ONLY_SCORE_THRESHOLD
 from pymodel.app.pursuit import PursuitGains, PursuitState, pursuit_command
+from pymodel.app.target_track import Fix, TrackGains, TrackState, track_step
 from pymodel.config import SCORE_BITS, Phase, SnnConfig
 from pymodel.snn import records as R
 from pymodel.snn.event_model import EventModel
@@ -49,12 +50,24 @@ class ChaseSettings:
     snn_overrides: tuple[tuple[str, Any], ...] = ()
     turn_compensation: bool = True  # pursuit: held positions corrected by the gyro yaw since their image
     search_after_s: float = 1.0  # pursuit: hover this long without a position before searching
-    # pursuit: speed set-point slew, m/s^2 (0: none). 1.5 keeps the prey in view at the start of a
-    # chase from hover (the acceleration pitch tilts the camera), but on the DEV chases the slower
-    # approach cost the CNN its detections (docs/closed_loop.md): off by default
+    # pursuit: speed set-point slew, m/s^2 (0: none). Every step of the set-point pitches the airframe
+    # and its rigid camera; off with the authors' speed law (docs/closed_loop.md), 4 with the standoff
     speed_slew_mps2: float = 0.0
-    cruise_speed_mps: float = PursuitGains.v_far_mps  # pursuit: forward speed toward a far (small-box) target
+    # pursuit: the fastest forward speed, toward a far target (docs/closed_loop.md: 9 m/s kept the
+    # near-fast prey, which flies 6-8 m/s, but pitched the far prey out of the view)
+    cruise_speed_mps: float = PursuitGains.v_far_mps
+    standoff_m: float = 0.0  # pursuit: hold this range, estimated from the CNN box area (0: the authors' speed law)
+    target_track: bool = False  # pursuit: steer by the target track (target_track.py), not every fused position
     progress: bool = True
+
+
+# `sim --pursuit`: "authors" (ChaseSettings' defaults) steers by every fused position with the
+# authors' speed law; "track" steers by the target track and holds a standoff range. Neither is better
+# on every scenario (docs/closed_loop.md), so the default stays the authors'
+PURSUITS: dict[str, dict[str, Any]] = {
+    "authors": {},
+    "track": {"target_track": True, "standoff_m": 4.5, "speed_slew_mps2": 4.0},
+}
 
 
 @dataclass
@@ -158,7 +171,9 @@ def run_chase(scenario, seed: int, settings: ChaseSettings = ChaseSettings(), de
     model = EventModel(cfg)
     emu = DvsEmulator(settings.width, settings.height, preset=settings.emulator_preset, seed=seed)
     gains = PursuitGains(near_area_px=cfg.near_area_px, search_after_s=settings.search_after_s,
-                         speed_slew_mps2=settings.speed_slew_mps2, v_far_mps=settings.cruise_speed_mps)
+                         speed_slew_mps2=settings.speed_slew_mps2, v_far_mps=settings.cruise_speed_mps,
+                         standoff_m=settings.standoff_m)
+    track_gains, track = TrackGains(), TrackState()
     step_s = 1.0 / scenario.sensors.render_hz
     speed_lsb = cfg.speed_lsb_per_mps
 
@@ -188,6 +203,7 @@ def run_chase(scenario, seed: int, settings: ChaseSettings = ChaseSettings(), de
     yaw_cum: list[float] = [0.0]
     fix_yaw = 0.0
     last_cnn_frame_t = 0
+    last_cnn = None  # the last CNN result in the stream (a Detection or None)
     log_t, log_xy, log_view, log_box, log_dist, log_pred, log_prey, log_cmd = [], [], [], [], [], [], [], []
     cnn_cpu_s = 0.0
     wall = {"sim_s": 0.0, "emulator_s": 0.0, "snn_s": 0.0}
@@ -214,8 +230,13 @@ def run_chase(scenario, seed: int, settings: ChaseSettings = ChaseSettings(), de
     n_steps = sim.n_steps
     bar = tqdm(total=n_steps, desc="chase", unit="step", disable=not settings.progress, leave=False)
     for step in range(n_steps):
-        turned = yaw_cum[-1] - fix_yaw if settings.turn_compensation else 0.0
-        pstate, cmd = pursuit_command(gains, pstate, fused[0], fused[1], fused[2], area,
+        if settings.target_track and track.active and track.fix is not None:
+            f = track.fix
+            steer, steer_yaw, steer_area = (True, f.x, f.y), f.image_yaw_rad, track.area_px
+        else:  # no track (or the authors' pursuit): the last fused position steers
+            steer, steer_yaw, steer_area = fused, fix_yaw, area
+        turned = yaw_cum[-1] - steer_yaw if settings.turn_compensation else 0.0
+        pstate, cmd = pursuit_command(gains, pstate, steer[0], steer[1], steer[2], steer_area,
                                       cfg.width, cfg.height, cfg.f_px, turned, step_s)
         log_cmd.append((cmd.v_forward_mps, cmd.yaw_rate_rps, cmd.climb_rate_mps))
         c0 = time.perf_counter()
@@ -238,7 +259,7 @@ def run_chase(scenario, seed: int, settings: ChaseSettings = ChaseSettings(), de
         pending = [p for p in pending if p[0] > t_now]
         for t_res, det, frame_t in due:
             parts.append(detection_record(t_res, det))
-            last_cnn_frame_t = frame_t
+            last_cnn_frame_t, last_cnn = frame_t, det
         # the timer closes this step's epochs; a new depth map comes after it, so the marker never
         # closes an epoch (the host rewrites the depth memory between closes: docs/fixed_point.md)
         parts.append(R.tick_records([t_now]))
@@ -277,13 +298,21 @@ def run_chase(scenario, seed: int, settings: ChaseSettings = ChaseSettings(), de
             busy_until = t_res
             pending.append((t_res, raw, frames[fi][0]))
             cnn_calls.append(CnnCall(t_req, t_res, fi, det))
+        new_fix = None
         if res.epochs.size:
             last = res.epochs[-1]
             fused = (bool(last["fused_valid"]), float(last["fused_x"]), float(last["fused_y"]))
             fresh = np.flatnonzero(np.isin(res.epochs["phase"], FRESH_PHASES))
             if fresh.size:  # the image of a CNN fix is older than the events of an SNN fix
-                cnn_fix = res.epochs["phase"][fresh[-1]] == Phase.CNN
+                e = res.epochs[fresh[-1]]
+                cnn_fix = e["phase"] == Phase.CNN and last_cnn is not None
                 fix_yaw = float(np.interp(last_cnn_frame_t, yaw_t, yaw_cum)) if cnn_fix else yaw_cum[-1]
+                new_fix = Fix(float(e["fused_x"]), float(e["fused_y"]),
+                              (last_cnn_frame_t if cnn_fix else int(e["t_end"])) / 1e6, fix_yaw,
+                              float(last_cnn.score) if cnn_fix else None,
+                              float(last_cnn.w * last_cnn.h) if cnn_fix else 0.0)
+        if settings.target_track:
+            track = track_step(track_gains, track, new_fix, t_now / 1e6, cfg.width, cfg.height, cfg.f_px)
         for c in reversed(cnn_calls):
             if c.t_result_us <= t_now:
                 if c.detection is not None:
@@ -306,6 +335,7 @@ def run_chase(scenario, seed: int, settings: ChaseSettings = ChaseSettings(), de
         "cnn_variant": detector.variant, "cnn_latency_us": latency_us, "cnn_requests": requests,
         "cnn_requests_dropped_busy": dropped_requests, "cnn_inferences": len(cnn_calls),
         "cnn_cpu_s": cnn_cpu_s, **wall, "emulator": dict(emu.stats) if hasattr(emu, "stats") else {},
+        "track": {k: getattr(track, k) for k in ("acquisitions", "switches", "losses", "accepted", "rejected")},
         "sim": dict(getattr(sim, "stats", {})),
     })
     return ChaseLog(

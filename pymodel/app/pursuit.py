@@ -1,8 +1,17 @@
 """Pursuit controller: fused target position -> predator commands (algorithm.md section 5).
 
+The closed loop gives it the target track's last accepted position (pymodel/app/target_track.py)
+or, with `--pursuit authors`, the last fused position whatever it is.
+
 Yaw rate is proportional to the horizontal bearing error of the valid position, climb rate to the
 vertical one, forward speed follows the distance proxy (the CNN box area: a small box means far,
-fly faster). Without a valid position the predator searches: it turns in place at `search_yaw_rps`,
+fly faster). The authors' law lowers the speed linearly with the area down to `v_near_mps` at
+`near_area_px`, so the predator closes in at nearly full speed until the prey is a metre or two
+away, where its bearing changes faster than the predator can turn (and an evading prey breaks
+away: pymodel/sim/prey.py). With `standoff_m` > 0 the speed holds a range instead: the box area
+falls with the square of the range, range = f_px * sqrt(`prey_area_m2` / area), and the speed is
+`k_range_per_s` times the range beyond the standoff, from -`v_back_mps` (backing off) to
+`v_far_mps`. Without a valid position the predator searches: it turns in place at `search_yaw_rps`,
 in the direction where the target was last seen, once it has had no position for `search_after_s`
 (before that it hovers on its heading: at the start of a chase the target is ahead and the first
 confident CNN fix may take a few frames; spinning at once turns it out of view).
@@ -12,7 +21,7 @@ accelerate (pymodel/sim/predator.py: pitch = atan((a + drag v) / g)), and a step
 tilts the rigidly mounted camera by its 30 deg limit, which moves a target near the horizon out of
 the top of the 32 deg half-height of the view. On the DEV chases that start from hover, that is how
 the prey left the view in the first 0.3 s; 1.5 m/s^2 keeps the pitch below about 16 deg at 5 m/s
-(off in the closed loop by default: ChaseSettings.speed_slew_mps2, docs/closed_loop.md says why).
+(the closed loop uses 4 m/s^2 with the standoff law: ChaseSettings.speed_slew_mps2, docs/closed_loop.md).
 
 A held position (no new CNN or SNN fix this epoch) is a pixel of an older image: `turned_rad`, the
 predator's own yaw since that image (the closed loop integrates the gyro), turns it back into the
@@ -35,6 +44,12 @@ class PursuitGains:
     v_near_mps: float = 1.0  # forward speed when the box reaches `near_area_px`
     near_area_px: float = 9000.0
     v_unknown_mps: float = 2.0  # forward speed with a position but no box area yet
+    standoff_m: float = 0.0  # > 0: hold this range to the target (0: the authors' law)
+    # the prey's box area at 1 m and unit focal length: the median of area * range^2 / f_px^2 of the
+    # googlenet_yolo boxes scoring > 0.4 on a DEV chase (evasive seed 100; 10-90 %: 0.09-0.23)
+    prey_area_m2: float = 0.15
+    k_range_per_s: float = 1.5  # standoff law: m/s of forward speed per m of range beyond the standoff
+    v_back_mps: float = 1.0  # standoff law: largest backing-off speed
     search_yaw_rps: float = 0.6
     search_after_s: float = 0.0  # time without a position before searching (0: at once, the authors')
     speed_slew_mps2: float = 0.0  # largest change of the speed set-point per second (0: no limit)
@@ -63,7 +78,10 @@ def pursuit_command(
     bearing = math.atan2(x - (width - 1) / 2, f_px) + turned_rad
     elevation = math.atan2((height - 1) / 2 - y, f_px)  # > 0: target above centre
     yaw = max(-g.yaw_max_rps, min(g.yaw_max_rps, -g.k_yaw * bearing))  # + yaw rate turns left
-    if area_px > 0:
+    if area_px > 0 and g.standoff_m > 0:
+        range_m = f_px * math.sqrt(g.prey_area_m2 / area_px)
+        v = max(-g.v_back_mps, min(g.v_far_mps, g.k_range_per_s * (range_m - g.standoff_m)))
+    elif area_px > 0:
         frac = min(1.0, area_px / g.near_area_px)
         v = g.v_far_mps + (g.v_near_mps - g.v_far_mps) * frac
     else:

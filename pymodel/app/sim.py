@@ -39,6 +39,9 @@ def add_parser(sub) -> None:
                    help="SnnConfig overrides applied after the preset (e.g. cnn_score_threshold=0.4)")
     p.add_argument("--cruise-speed", type=float, default=None, metavar="MPS",
                    help="pursuit forward speed toward a far target (default: PursuitGains.v_far_mps, 5 m/s)")
+    p.add_argument("--pursuit", default="authors", choices=["authors", "track"],
+                   help="authors: every fused position steers, the authors' speed law (default); track: "
+                        "steer by the target track, hold a standoff range, slew the speed")
     p.add_argument("--no-video", action="store_true")
     p.add_argument("--quiet", action="store_true", help="no progress bars")
     p.set_defaults(func=main)
@@ -90,7 +93,7 @@ def main(args: argparse.Namespace) -> int:
 
 
 def run_and_report(scenario, name: str, args: argparse.Namespace, out: Path) -> int:
-    from pymodel.app.closed_loop import DEFAULT_CNN_VARIANT, ChaseSettings, run_chase
+    from pymodel.app.closed_loop import DEFAULT_CNN_VARIANT, PURSUITS, ChaseSettings, run_chase
     from pymodel.app.presets import DEFAULT_PRESET, preset_overrides
     from pymodel.app.report import evaluate, plot_all, write_json_atomic, write_video
     from pymodel.app.rtl_check import check_against_rtl, fifo_drops
@@ -104,7 +107,8 @@ def run_and_report(scenario, name: str, args: argparse.Namespace, out: Path) -> 
     overrides = tuple(sorted({**dict(preset_overrides(preset)), **sets}.items()))
     settings = ChaseSettings(width=args.width, height=args.height, epoch_us=args.epoch_us, cnn_variant=variant,
                              duration_s=args.duration, progress=not args.quiet, snn_overrides=overrides,
-                             **({} if cruise is None else {"cruise_speed_mps": cruise}))
+                             **{**PURSUITS[getattr(args, "pursuit", "authors")],
+                                **({} if cruise is None else {"cruise_speed_mps": cruise})})
     detector = load_detector(variant)
     print(f"[1/4] closed-loop chase: scenario {name}, seed {args.seed}, CNN {detector.variant}, preset {preset}",
           flush=True)
@@ -121,6 +125,9 @@ def run_and_report(scenario, name: str, args: argparse.Namespace, out: Path) -> 
         "preset": preset,
         "snn_set": sets,
         "cruise_speed_mps": settings.cruise_speed_mps,
+        "pursuit": {"mode": getattr(args, "pursuit", "authors"), "standoff_m": settings.standoff_m,
+                    "speed_slew_mps2": settings.speed_slew_mps2, "target_track": settings.target_track,
+                    "track": log.stats["track"]},
         "snn_config": log.snn_cfg.to_dict(),
         **metrics,
         **rtl,

@@ -47,7 +47,8 @@ def test_cnn_runs_on_request_and_its_result_arrives_after_the_latency(chase):
     for call in log.cnn_calls:
         assert call.t_result_us - call.t_request_us == 4000
     applied = np.nonzero(ep["cnn_applied"])[0]
-    arrived = [c.t_result_us for c in log.cnn_calls if c.t_result_us <= int(ep["t_end"][-1])]
+    # results due after the last simulation step never enter the stream (the chase is over)
+    arrived = [c.t_result_us for c in log.cnn_calls if c.t_result_us <= int(log.step_t_us[-1])]
     assert len(applied) == len(arrived)
     # a result is applied at the end of the epoch that contains its arrival time
     assert [int(ep["t_end"][i]) for i in applied] == [(t // 1000 + 1) * 1000 for t in arrived]
@@ -123,3 +124,17 @@ def test_cruise_speed_caps_the_pursuit_speed(chase):
     assert log.commands[:, 0].max() > 2.0  # the default cruise speed (5 m/s) toward the small far box
     slow = run_chase(load_scenario("default"), 0, dataclasses.replace(SETTINGS, cruise_speed_mps=2.0), detector)
     assert slow.commands[:, 0].max() <= 2.0 + 1e-9
+
+
+def test_the_track_pursuit_steers_by_the_target_track_and_slews_its_speed(chase):
+    from pymodel.app.closed_loop import PURSUITS
+    from pymodel.sim import load_scenario
+
+    log, detector = chase
+    assert log.stats["track"]["acquisitions"] == 0  # the authors' pursuit (the default) keeps no track
+    tracked = run_chase(load_scenario("default"), 0, dataclasses.replace(SETTINGS, **PURSUITS["track"]), detector)
+    assert tracked.stats["track"]["acquisitions"] >= 1 and tracked.stats["track"]["accepted"] > 0
+    # the authors' law steps to ~5 m/s toward the small far box at once; the track pursuit's set-point
+    # climbs at its 4 m/s^2 slew limit (1.2 m/s after the 0.3 s chase)
+    assert log.commands[:, 0].max() > 4.0
+    assert 0 < tracked.commands[:, 0].max() <= 4.0 * 0.3 + 1e-9

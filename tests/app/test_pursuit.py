@@ -68,3 +68,19 @@ def test_speed_set_point_slews_from_the_initial_speed():
     assert cmd.v_forward_mps == pytest.approx(want - 0.15)  # slows down at the same rate
     _, free = pursuit_command(PursuitGains(), PursuitState(v_cmd=1.0), True, 319.5, 239.5, 100.0, W, H, F, dt_s=0.1)
     assert free.v_forward_mps == pytest.approx(want)  # 0: no limit (the authors')
+
+
+def test_standoff_law_holds_the_range_estimated_from_the_box_area():
+    g = PursuitGains(standoff_m=5.0, prey_area_m2=0.15, k_range_per_s=1.0, v_back_mps=1.0, v_far_mps=5.0)
+
+    def speed(range_m):
+        area = 0.15 * (F / range_m) ** 2
+        return pursuit_command(g, PursuitState(), True, 319.5, 239.5, area, W, H, F)[1].v_forward_mps
+
+    assert speed(5.0) == pytest.approx(0.0)  # at the standoff range: hold
+    assert speed(7.5) == pytest.approx(2.5)  # 1 m/s per m beyond it
+    assert speed(40.0) == pytest.approx(5.0)  # capped at v_far
+    assert speed(4.2) == pytest.approx(-0.8)  # inside: back off
+    assert speed(2.0) == pytest.approx(-1.0)  # at most v_back
+    _, unknown = pursuit_command(g, PursuitState(), True, 319.5, 239.5, 0.0, W, H, F)
+    assert unknown.v_forward_mps == g.v_unknown_mps  # no box area yet

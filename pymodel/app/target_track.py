@@ -1,0 +1,108 @@
+"""Target track of the pursuit: which fused positions may steer the predator.
+
+The fusion reports a position in nearly every epoch: the CNN's top box above the authors' 0.15
+score, or an SNN position. At that threshold most frames without the prey still give a box
+(docs/cnn.md), so a pursuit that follows every fused position chases false alarms once the prey
+has left the view, and never searches for it (the hall, urban and evasive chases of
+docs/closed_loop.md ran off that way). The track keeps the target's bearing instead:
+
+- a track starts only on a chain of `acquire_frames` CNN fixes of distinct frames, each within
+  `coast_s` and the gate of the one before (the prey is where it was a frame ago; the false alarms
+  of an empty view jump about the frame: docs/closed_loop.md);
+- while it runs, a fresh fused position (CNN or SNN) is accepted only inside the gate around the
+  last accepted one: `gate_rad`, widened by `gate_growth_rps` per second between their images;
+- a chain of CNN fixes outside the gate, built like an acquisition, switches the track to that
+  object, unless a CNN fix of the tracked one intervenes (it resets the chain): the track follows
+  what stays the CNN's top box, so a false alarm locked on while the prey was far and weakly
+  detected does not keep the predator once the prey is the top box again;
+- when the newest accepted image is older than `coast_s` the track is lost (the closed loop then
+  steers by the last fused position, as the authors' pursuit does).
+
+Angles are world azimuths (+ left) taken with the gyro-integrated yaw at the fix's image, so the
+predator's own turns do not move a world-fixed target out of the gate, and the pixel's elevation
+(the pitch of the airframe is not compensated; the gate absorbs it).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, replace
+
+
+@dataclass(frozen=True)
+class TrackGains:
+    acquire_frames: int = 3
+    gate_rad: float = 0.15  # 8.6 deg: 57 px at the centre of the 640 px view
+    gate_growth_rps: float = 1.0
+    coast_s: float = 0.5
+
+
+@dataclass(frozen=True)
+class Fix:
+    """A fresh fused position and what the predator knew of its image."""
+
+    x: float
+    y: float
+    image_t_s: float  # when its image was taken (a CNN fix: the frame's time; an SNN fix: the epoch's)
+    image_yaw_rad: float  # the predator's gyro-integrated yaw at that time
+    score: float | None = None  # the CNN score of a CNN fix; None for an SNN position
+    area_px: float = 0.0  # the CNN box area (0: none)
+
+
+@dataclass(frozen=True)
+class TrackState:
+    active: bool = False
+    fix: Fix | None = None  # the last accepted fix: what steers the pursuit
+    area_px: float = 0.0  # box area of the last accepted CNN fix (the pursuit's distance proxy)
+    candidate: Fix | None = None  # the last CNN fix of a chain outside the track (or with no track)
+    candidate_frames: int = 0
+    accepted: int = 0
+    rejected: int = 0
+    acquisitions: int = 0  # tracks started with no track
+    switches: int = 0  # tracks moved to another object by a chain outside the gate
+    losses: int = 0
+
+
+def _angle_between(a: Fix, b: Fix, width: int, height: int, f_px: float) -> float:
+    def az(f: Fix) -> float:
+        return f.image_yaw_rad - math.atan2(f.x - (width - 1) / 2, f_px)
+
+    def el(f: Fix) -> float:
+        return math.atan2((height - 1) / 2 - f.y, f_px)
+
+    d_az = (az(a) - az(b) + math.pi) % (2 * math.pi) - math.pi
+    return math.hypot(d_az, el(a) - el(b))
+
+
+def _gate(g: TrackGains, a: Fix, b: Fix) -> float:
+    return g.gate_rad + g.gate_growth_rps * abs(a.image_t_s - b.image_t_s)
+
+
+def track_step(g: TrackGains, s: TrackState, fix: Fix | None, t_s: float,
+               width: int, height: int, f_px: float) -> TrackState:
+    """Advance the track to time `t_s` with this step's fresh fused position (None: none)."""
+    if s.active and s.fix is not None and t_s - s.fix.image_t_s > g.coast_s:
+        s = replace(s, active=False, losses=s.losses + 1)
+    if fix is None:
+        return s
+    if s.active and s.fix is not None:
+        if _angle_between(fix, s.fix, width, height, f_px) <= _gate(g, fix, s.fix):
+            if fix.score is None:  # an SNN position: no box area, and it does not break a chain
+                return replace(s, fix=fix, accepted=s.accepted + 1)
+            return replace(s, fix=fix, area_px=fix.area_px if fix.area_px > 0 else s.area_px,
+                           accepted=s.accepted + 1, candidate=None, candidate_frames=0)
+        s = replace(s, rejected=s.rejected + 1)
+        if fix.score is None:
+            return s
+    elif fix.score is None:  # an SNN position never starts a track
+        return replace(s, rejected=s.rejected + 1)
+    c = s.candidate
+    if c is not None and fix.image_t_s == c.image_t_s:
+        return s  # the same frame delivered again: no new evidence
+    consistent = (c is not None and fix.image_t_s - c.image_t_s <= g.coast_s
+                  and _angle_between(fix, c, width, height, f_px) <= _gate(g, fix, c))
+    n = s.candidate_frames + 1 if consistent else 1
+    if n >= g.acquire_frames:
+        counts = {"switches": s.switches + 1} if s.active else {"acquisitions": s.acquisitions + 1}
+        return replace(s, active=True, fix=fix, area_px=fix.area_px, candidate=None, candidate_frames=0, **counts)
+    return replace(s, candidate=fix, candidate_frames=n)

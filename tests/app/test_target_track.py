@@ -1,0 +1,106 @@
+import math
+
+import pytest
+
+from pymodel.app.target_track import Fix, TrackGains, TrackState, track_step
+
+W, H, F = 640, 480, 320 / math.tan(math.radians(40))
+CX, CY = (W - 1) / 2, (H - 1) / 2
+G = TrackGains()  # acquire on 3 frames, gate 0.15 rad + 1 rad/s, coast 0.5 s
+
+
+def px_at(azimuth_rad: float, yaw_rad: float = 0.0) -> float:
+    """The pixel column of a world azimuth (+ left) seen with the predator at `yaw_rad`."""
+    return CX - F * math.tan(azimuth_rad - yaw_rad)
+
+
+def cnn(x, t, score=0.6, yaw=0.0, area=400.0, y=CY):
+    return Fix(x, y, t, yaw, score, area)
+
+
+def snn(x, t, yaw=0.0, y=CY):
+    return Fix(x, y, t, yaw)
+
+
+def step(s, fix, t):
+    return track_step(G, s, fix, t, W, H, F)
+
+
+def acquired(x=CX, t=0.1):
+    s = step(TrackState(), cnn(x, t - 0.067), t - 0.05)
+    s = step(s, cnn(x, t - 0.033), t - 0.02)
+    return step(s, cnn(x, t), t + 0.01)
+
+
+def test_a_chain_of_three_cnn_frames_within_the_gate_starts_a_track():
+    s = step(TrackState(), snn(CX, 0.0), 0.01)  # an SNN position never starts a track
+    assert not s.active and s.candidate is None and s.rejected == 1
+    s = step(s, cnn(CX, 0.02, score=0.16), 0.03)
+    assert not s.active and s.candidate_frames == 1
+    s = step(s, cnn(CX, 0.02), 0.04)  # the same frame delivered again: no new evidence
+    assert s.candidate_frames == 1
+    s = step(s, cnn(CX + 20, 0.053), 0.06)  # a second frame, 20 px (3 deg) away
+    assert not s.active and s.candidate_frames == 2
+    s = step(s, cnn(CX + 30, 0.087, area=900.0), 0.09)
+    assert s.active and s.acquisitions == 1 and s.fix.x == CX + 30 and s.area_px == 900.0
+
+
+def test_a_fix_outside_the_gate_or_too_late_restarts_the_chain():
+    s = step(TrackState(), cnn(CX, 0.0), 0.01)
+    s = step(s, cnn(CX, 0.033), 0.04)
+    s = step(s, cnn(CX + 200, 0.067), 0.07)  # 28 deg away: another object
+    assert not s.active and s.candidate_frames == 1 and s.candidate.x == CX + 200
+    s = step(s, cnn(CX + 200, 0.60), 0.61)  # within the gate, but more than coast_s later
+    assert not s.active and s.candidate_frames == 1
+
+
+def test_the_gate_accepts_near_positions_and_rejects_jumps():
+    s = acquired()
+    inside = px_at(-0.14)  # 0.14 rad right of the track, 0.02 s after it: gate 0.17 rad
+    s = step(s, snn(inside, 0.12), 0.12)
+    assert s.fix.x == pytest.approx(inside) and s.accepted == 1 and s.area_px == 400.0  # SNN: area kept
+    jump = px_at(-0.14 - 0.19)  # 0.19 rad beyond the new fix, 0.01 s later: gate 0.16 rad
+    s = step(s, cnn(jump, 0.13, score=0.9, area=50.0), 0.14)
+    assert s.fix.x == pytest.approx(inside) and s.rejected == 1 and s.area_px == 400.0
+
+
+def test_the_gate_widens_with_the_time_between_images():
+    s = acquired(t=0.1)
+    far = px_at(0.3)  # 0.3 rad left: outside 0.15 + 0.1 = 0.25, inside 0.15 + 0.2 = 0.35
+    assert step(s, snn(far, 0.2), 0.2).fix.x == CX
+    assert step(s, snn(far, 0.3), 0.3).fix.x == pytest.approx(far)
+
+
+def test_the_predators_own_turn_does_not_move_a_world_fixed_target():
+    s = acquired()  # target straight ahead with yaw 0
+    turned = 0.4  # the predator has since turned 0.4 rad left: the target now appears on the right
+    s2 = step(s, snn(px_at(0.0, yaw_rad=turned), 0.12, yaw=turned), 0.12)
+    assert s2.fix.x == pytest.approx(px_at(0.0, turned)) and s2.rejected == 0
+    s3 = step(s, snn(CX, 0.12, yaw=turned), 0.12)  # the same pixel after the turn: 0.4 rad away
+    assert s3.rejected == 1
+
+
+def test_the_track_is_lost_after_coasting_and_one_fix_does_not_restart_it():
+    s = acquired(t=0.1)
+    s = step(s, None, 0.59)
+    assert s.active  # 0.49 s since the last image
+    s = step(s, cnn(CX, 0.61), 0.61)
+    assert not s.active and s.losses == 1 and s.candidate_frames == 1
+    s = step(s, cnn(CX, 0.65), 0.66)
+    s = step(s, cnn(CX, 0.68), 0.69)
+    assert s.active and s.acquisitions == 2
+
+
+def test_a_chain_outside_the_gate_switches_the_track_unless_the_tracked_object_intervenes():
+    s = acquired(x=CX, t=0.1)
+    other = CX + 200  # 28 deg right: another object
+    s = step(s, cnn(other, 0.133), 0.14)
+    s = step(s, cnn(other, 0.167), 0.17)
+    assert s.fix.x == CX and s.candidate_frames == 2 and s.rejected == 2
+    s2 = step(s, cnn(CX, 0.2), 0.21)  # the tracked object is the top box again: the chain restarts
+    assert s2.fix.x == CX and s2.candidate is None and s2.switches == 0
+    s3 = step(s2, snn(CX, 0.22), 0.22)  # an SNN position inside the gate does not break a chain
+    s3 = step(step(step(s3, cnn(other, 0.233), 0.24), cnn(other, 0.267), 0.27), snn(CX, 0.28), 0.28)
+    assert s3.candidate_frames == 2
+    s3 = step(s3, cnn(other, 0.3), 0.31)
+    assert s3.active and s3.fix.x == other and s3.switches == 1 and s3.acquisitions == 1
