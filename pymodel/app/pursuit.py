@@ -1,7 +1,7 @@
 """Pursuit controller: fused target position -> predator commands (algorithm.md section 5).
 
-The closed loop gives it the target track's last accepted position (pymodel/app/target_track.py)
-or, with `--pursuit authors`, the last fused position whatever it is.
+The closed loop gives it the last fused position, whatever it is, or with `--pursuit track` the
+target track's last accepted position (pymodel/app/target_track.py).
 
 Yaw rate is proportional to the horizontal bearing error of the valid position, climb rate to the
 vertical one, forward speed follows the distance proxy (the CNN box area: a small box means far,
@@ -21,7 +21,7 @@ accelerate (pymodel/sim/predator.py: pitch = atan((a + drag v) / g)), and a step
 tilts the rigidly mounted camera by its 30 deg limit, which moves a target near the horizon out of
 the top of the 32 deg half-height of the view. On the DEV chases that start from hover, that is how
 the prey left the view in the first 0.3 s; 1.5 m/s^2 keeps the pitch below about 16 deg at 5 m/s
-(the closed loop uses 4 m/s^2 with the standoff law: ChaseSettings.speed_slew_mps2, docs/closed_loop.md).
+(`--pursuit track` uses 4 m/s^2 with the standoff law: closed_loop.PURSUITS, docs/closed_loop.md).
 
 A held position (no new CNN or SNN fix this epoch) is a pixel of an older image: `turned_rad`, the
 predator's own yaw since that image (the closed loop integrates the gyro), turns it back into the
@@ -45,8 +45,8 @@ class PursuitGains:
     near_area_px: float = 9000.0
     v_unknown_mps: float = 2.0  # forward speed with a position but no box area yet
     standoff_m: float = 0.0  # > 0: hold this range to the target (0: the authors' law)
-    # the prey's box area at 1 m and unit focal length: the median of area * range^2 / f_px^2 of the
-    # googlenet_yolo boxes scoring > 0.4 on a DEV chase (evasive seed 100; 10-90 %: 0.09-0.23)
+    # the prey's box area at 1 m and unit focal length, read off the googlenet_yolo boxes of one DEV
+    # chase (evasive seed 100) against the simulator's true range (a one-off calibration)
     prey_area_m2: float = 0.15
     k_range_per_s: float = 1.5  # standoff law: m/s of forward speed per m of range beyond the standoff
     v_back_mps: float = 1.0  # standoff law: largest backing-off speed

@@ -103,11 +103,12 @@ def run_and_report(scenario, name: str, args: argparse.Namespace, out: Path) -> 
     variant = args.cnn or DEFAULT_CNN_VARIANT
     preset = getattr(args, "preset", None) or DEFAULT_PRESET
     cruise = getattr(args, "cruise_speed", None)
+    pursuit = getattr(args, "pursuit", "authors")
     sets = _sets(args)
     overrides = tuple(sorted({**dict(preset_overrides(preset)), **sets}.items()))
     settings = ChaseSettings(width=args.width, height=args.height, epoch_us=args.epoch_us, cnn_variant=variant,
                              duration_s=args.duration, progress=not args.quiet, snn_overrides=overrides,
-                             **{**PURSUITS[getattr(args, "pursuit", "authors")],
+                             **{**PURSUITS[pursuit],
                                 **({} if cruise is None else {"cruise_speed_mps": cruise})})
     detector = load_detector(variant)
     print(f"[1/4] closed-loop chase: scenario {name}, seed {args.seed}, CNN {detector.variant}, preset {preset}",
@@ -125,7 +126,7 @@ def run_and_report(scenario, name: str, args: argparse.Namespace, out: Path) -> 
         "preset": preset,
         "snn_set": sets,
         "cruise_speed_mps": settings.cruise_speed_mps,
-        "pursuit": {"mode": getattr(args, "pursuit", "authors"), "standoff_m": settings.standoff_m,
+        "pursuit": {"mode": pursuit, "standoff_m": settings.standoff_m,
                     "speed_slew_mps2": settings.speed_slew_mps2, "target_track": settings.target_track,
                     "track": log.stats["track"]},
         "snn_config": log.snn_cfg.to_dict(),

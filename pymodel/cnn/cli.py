@@ -21,12 +21,13 @@ def _train_all(args: argparse.Namespace) -> int:
 
 def _eval(args: argparse.Namespace) -> int:
     from pymodel.cnn.detector import load_detector
-    from pymodel.cnn.pipeline import load_set
+    from pymodel.cnn.pipeline import FRAME_W, load_set
     from pymodel.cnn.train import evaluate
 
     det = load_detector(args.variant, args.weights)
     frames, boxes, dropped = load_set(Path(args.data), det.input_hw, progress=not args.quiet)
-    res = evaluate(det.model, frames, boxes, args.score_threshold, by_size=args.by_size)
+    res = evaluate(det.model, frames, boxes, args.score_threshold, by_size=args.by_size,
+                   px_scale=FRAME_W / frames.shape[2])
     res["dropped_annotations"] = dropped
     print(json.dumps(res, indent=1))
     return 0

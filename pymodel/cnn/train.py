@@ -47,8 +47,6 @@ from pymodel.cnn.detector import MEAN, STD
 from pymodel.cnn.metrics import average_precision, by_prey_size, top1_stats
 from pymodel.cnn.models import STRIDE, VARIANTS, build_model
 
-_FULL_FRAME_W = 640  # the camera frame width the size bins are expressed in
-
 
 @dataclass(frozen=True)
 class TrainConfig:
@@ -276,14 +274,15 @@ def predict(model: torch.nn.Module, images: np.ndarray, min_score: float = 0.01,
 
 
 def evaluate(model: torch.nn.Module, images: np.ndarray, boxes: list[np.ndarray],
-             score_threshold: float = 0.15, by_size: bool = False) -> dict[str, Any]:
+             score_threshold: float = 0.15, by_size: bool = False, px_scale: float = 1.0) -> dict[str, Any]:
     """AP50, top-1 hit / miss / false-alarm rates on a set (boxes in input pixels).
 
-    ``by_size`` adds the same per prey-size bin (``metrics.by_prey_size``) under ``"by_size"``.
+    ``by_size`` adds the same per prey-size bin (``metrics.by_prey_size``; ``px_scale`` turns input
+    pixels into the camera frame's, where the bins are defined) under ``"by_size"``.
     """
     dets = predict(model, images)
     st = top1_stats(boxes, dets, score_threshold)
-    extra = {"by_size": by_prey_size(boxes, dets, score_threshold, _FULL_FRAME_W / images.shape[2])} if by_size else {}
+    extra = {"by_size": by_prey_size(boxes, dets, score_threshold, px_scale)} if by_size else {}
     return {
         "ap50": average_precision(boxes, dets, 0.5),
         "hit_rate": st.hit_rate,
