@@ -23,7 +23,7 @@ from pathlib import Path
 from typing import Any
 
 REPO = Path(__file__).resolve().parents[2]
-COLUMNS = ("scenario", "seed", "preset", "epoch_us", "cnn_variant", "cnn_latency_ms", "snn_hit_rate", "cnn_hit_rate",
+COLUMNS = ("scenario", "seed", "preset", "pursuit", "epoch_us", "cnn_variant", "cnn_latency_ms", "snn_hit_rate", "cnn_hit_rate",
            "fused_hit_rate", "vibe_hit_rate", "median_err_px", "outputs_per_s", "prey_in_view_fraction")
 
 
@@ -36,6 +36,8 @@ def add_parser(sub) -> None:
     p.add_argument("--seeds", default="0", help="comma-separated seeds")
     p.add_argument("--duration", type=float, default=4.0, help="seconds per chase")
     p.add_argument("--preset", default="chase", help="closed-loop SnnConfig preset (pymodel/app/presets.py)")
+    p.add_argument("--pursuit", default="authors", choices=["authors", "track"],
+                   help="pursuit of every point (closed_loop.PURSUITS, as `sim --pursuit`)")
     p.add_argument("--width", type=int, default=640)
     p.add_argument("--height", type=int, default=480)
     p.add_argument("--scheduler", default=os.environ.get("DASK_SCHEDULER_ADDRESS"),
@@ -46,17 +48,19 @@ def add_parser(sub) -> None:
 
 def point_key(p: dict[str, Any]) -> str:
     key = f"{p['scenario']}_s{p['seed']}_e{p['epoch_us']}_{p['cnn_variant']}_d{p['duration']}_{p['width']}x{p['height']}"
-    return key + f"_{p['preset']}" if p.get("preset", "authors") != "authors" else key
+    key += f"_{p['preset']}" if p.get("preset", "authors") != "authors" else ""
+    return key + f"_{p['pursuit']}" if p.get("pursuit", "authors") != "authors" else key
 
 
 def point_inputs(p: dict[str, Any]) -> str:
-    """What a point's result depends on beyond its key: the CNN weights, the preset's values and the
-    fusion hold the closed loop derives from the CNN latency (`closed_loop.fusion_hold_for`).
+    """What a point's result depends on beyond its key: the CNN weights, the preset's values, the
+    pursuit's settings and the fusion hold the closed loop derives from the CNN latency
+    (`closed_loop.fusion_hold_for`).
 
     A finished point whose recorded inputs differ (retrained weights, a changed preset) is stale
     and runs again, so a resumed sweep never mixes results of two models.
     """
-    from pymodel.app.closed_loop import fusion_hold_for
+    from pymodel.app.closed_loop import PURSUITS, fusion_hold_for
     from pymodel.app.presets import preset_overrides
     from pymodel.cnn.detector import weights_path
     from pymodel.cnn.latency import fpga_latency_ms
@@ -66,7 +70,9 @@ def point_inputs(p: dict[str, Any]) -> str:
     preset = preset_overrides(p.get("preset", "authors"))
     cfg = SnnConfig(epoch_us=p["epoch_us"], **dict(preset))
     hold = fusion_hold_for(cfg, int(round(fpga_latency_ms(p["cnn_variant"]) * 1000)))
-    return f"weights:{weights} preset:{json.dumps(preset)} hold:{hold}"
+    inputs = f"weights:{weights} preset:{json.dumps(preset)} hold:{hold}"
+    pursuit = p.get("pursuit", "authors")  # the authors' pursuit keeps the inputs of older points
+    return inputs + f" pursuit:{json.dumps(PURSUITS[pursuit], sort_keys=True)}" if pursuit != "authors" else inputs
 
 
 def finished_row(p: dict[str, Any], out: Path, inputs: str) -> dict[str, Any] | None:
@@ -82,7 +88,7 @@ def finished_row(p: dict[str, Any], out: Path, inputs: str) -> dict[str, Any] | 
 def run_point(p: dict[str, Any], out_dir: str) -> dict[str, Any]:
     """One closed-loop chase; runs on a Dask worker and writes its own result file."""
     os.environ.setdefault("MUJOCO_GL", "egl")
-    from pymodel.app.closed_loop import ChaseSettings, run_chase
+    from pymodel.app.closed_loop import PURSUITS, ChaseSettings, run_chase
     from pymodel.app.presets import preset_overrides
     from pymodel.app.report import evaluate, write_json_atomic
     from pymodel.cnn import load_detector
@@ -92,7 +98,8 @@ def run_point(p: dict[str, Any], out_dir: str) -> dict[str, Any]:
     detector = load_detector(p["cnn_variant"])
     settings = ChaseSettings(width=p["width"], height=p["height"], epoch_us=p["epoch_us"],
                              cnn_variant=p["cnn_variant"], duration_s=p["duration"], progress=False,
-                             snn_overrides=preset_overrides(p.get("preset", "authors")))
+                             snn_overrides=preset_overrides(p.get("preset", "authors")),
+                             **PURSUITS[p.get("pursuit", "authors")])
     log = run_chase(load_scenario(p["scenario"]), p["seed"], settings, detector)
     metrics, _ = evaluate(log, detector)
     row = {**p, **metrics, "cnn_latency_ms": log.stats["cnn_latency_us"] / 1000, "wall_s": time.perf_counter() - t0,
@@ -107,7 +114,7 @@ def grid(args: argparse.Namespace) -> list[dict[str, Any]]:
     variants = sorted(VARIANTS) if args.variants == "all" else args.variants.split(",")
     return [
         {"scenario": sc, "seed": int(seed), "epoch_us": int(ep), "cnn_variant": v, "duration": args.duration,
-         "width": args.width, "height": args.height, "preset": args.preset}
+         "width": args.width, "height": args.height, "preset": args.preset, "pursuit": args.pursuit}
         for sc, seed, ep, v in itertools.product(args.scenarios.split(","), args.seeds.split(","),
                                                 args.epoch_us.split(","), variants)
     ]

@@ -27,7 +27,7 @@ def _eval(args: argparse.Namespace) -> int:
     det = load_detector(args.variant, args.weights)
     frames, boxes, dropped = load_set(Path(args.data), det.input_hw, progress=not args.quiet)
     res = evaluate(det.model, frames, boxes, args.score_threshold, by_size=args.by_size,
-                   px_scale=FRAME_W / frames.shape[2])
+                   px_scale=FRAME_W / frames.shape[2], by_edge=args.by_edge)
     res["dropped_annotations"] = dropped
     print(json.dumps(res, indent=1))
     return 0
@@ -99,6 +99,8 @@ def add_parser(subparsers) -> None:
     e.add_argument("--weights", help="checkpoint (default: the shipped weights)")
     e.add_argument("--score-threshold", type=float, default=0.15)
     e.add_argument("--by-size", action="store_true", help="also AP50 / hit rate per prey-size bin")
+    e.add_argument("--by-edge", action="store_true",
+                   help="also AP50 / hit rate of prey cut by the frame edge and of prey inside it")
     e.add_argument("--quiet", action="store_true")
     e.set_defaults(func=_run(_eval))
 

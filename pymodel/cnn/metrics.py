@@ -125,3 +125,33 @@ def by_prey_size(gts: list[np.ndarray], dets: list[np.ndarray], score_threshold:
             "hit_rate": top1_stats(g, d, score_threshold).hit_rate if idx else float("nan"),
         })
     return rows
+
+
+def by_frame_edge(gts: list[np.ndarray], dets: list[np.ndarray], score_threshold: float,
+                  frame_wh: tuple[float, float], margin_px: float = 1.0) -> list[dict]:
+    """AP50 and top-1 hit rate over the frames whose prey is cut by the frame edge, and the rest.
+
+    A frame is "cut" when one of its ground-truth boxes reaches within ``margin_px`` of the frame
+    border (``frame_wh`` in the boxes' pixels): the box then holds only the prey's visible part,
+    which a detector must box without seeing the whole drone. Frames without a prey are left out.
+    """
+    w, h = frame_wh
+
+    def cut(g: np.ndarray) -> bool:
+        b = np.asarray(g, np.float64).reshape(-1, 4)
+        return bool(np.any((b[:, 0] - b[:, 2] / 2 <= margin_px) | (b[:, 0] + b[:, 2] / 2 >= w - margin_px)
+                           | (b[:, 1] - b[:, 3] / 2 <= margin_px) | (b[:, 1] + b[:, 3] / 2 >= h - margin_px)))
+
+    rows = []
+    for where, want in (("frame edge", True), ("inside", False)):
+        idx = [i for i, g in enumerate(gts) if len(g) and cut(g) == want]
+        g = [gts[i] for i in idx]
+        d = [dets[i] for i in idx]
+        rows.append({
+            "prey": where,
+            "n_frames": len(idx),
+            "ap50": average_precision(g, d, 0.5) if idx else float("nan"),
+            "hit_rate": top1_stats(g, d, score_threshold).hit_rate if idx else float("nan"),
+        })
+    return rows
+

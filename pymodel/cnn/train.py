@@ -10,7 +10,8 @@ network size and run on the whole frame. A crop costs a fraction of a frame, whi
 input sizes that far (few-pixel) drones need within the CPU budget. ``object_crop_p`` of the crops
 of frames with a drone are placed so that a drone centre lies inside; the rest are uniform (they
 supply the background negatives). Boxes are clipped to the crop; a box whose centre falls outside
-is dropped from that crop (it is then partly visible at the border, as prey at the frame edge are).
+is dropped from that crop, unless ``keep_cut_boxes``: then a drone cut by the crop edge stays a
+clipped box, as the data annotate prey cut by the frame edge.
 With ``whole_box`` an object crop holds the drone's whole box when it fits, and with scale jitter
 (``scale_p``, ``scale_min``) a crop may be cut larger and downscaled with the inference's area
 filter; a box too large for the crop is always shrunk that way, so no size target is learnt from a
@@ -44,7 +45,7 @@ from tqdm import tqdm
 
 from pymodel.cnn.boxes import decode, detection_loss, encode_targets, iou_cxcywh
 from pymodel.cnn.detector import MEAN, STD
-from pymodel.cnn.metrics import average_precision, by_prey_size, top1_stats
+from pymodel.cnn.metrics import average_precision, by_frame_edge, by_prey_size, top1_stats
 from pymodel.cnn.models import STRIDE, VARIANTS, build_model
 
 
@@ -68,6 +69,7 @@ class TrainConfig:
     scale_p: float = 0.0  # share of crops cut larger and downscaled (scale jitter) ...
     scale_min: float = 1.0  # ... by a factor log-uniform in [scale_min, 1]; also shrinks boxes too big to fit
     giou_weight: float = 0.0  # weight of the GIoU term of the loss (0: CenterNet L1 terms only)
+    keep_cut_boxes: bool = False  # a drone cut by the crop edge stays a (clipped) box even if centred outside
     hard_negative_p: float = 0.0  # share of background crops centred on a mined false alarm (0: off)
     mine_every: int = 10  # epochs between two mining scans of the training frames
     mine_per_frame: int = 3  # false alarms kept per frame
@@ -111,20 +113,28 @@ def crop_offset(hw: tuple[int, int], crop: tuple[int, int], boxes: np.ndarray, r
     return int(rng.integers(0, h - ch + 1)), int(rng.integers(0, w - cw + 1))
 
 
-def crop_boxes(boxes: np.ndarray, y0: int, x0: int, crop: tuple[int, int]) -> np.ndarray:
-    """Boxes ``(cx, cy, w, h)`` moved into a crop and clipped to it; boxes centred outside are dropped."""
+def crop_boxes(boxes: np.ndarray, y0: int, x0: int, crop: tuple[int, int], keep_cut: bool = False) -> np.ndarray:
+    """Boxes ``(cx, cy, w, h)`` moved into a crop and clipped to it.
+
+    A box centred outside the crop is dropped, unless ``keep_cut``: then every box with at least one
+    pixel inside the crop is kept, clipped. That is how the data annotate a drone cut by the frame
+    edge (the box of its visible pixels); dropping it would teach that a cut drone is background.
+    """
     ch, cw = crop
     if not len(boxes):
         return boxes.reshape(0, 4)
     b = boxes.copy()
     b[:, 0] -= x0
     b[:, 1] -= y0
-    keep = (b[:, 0] >= 0) & (b[:, 0] < cw) & (b[:, 1] >= 0) & (b[:, 1] < ch)
-    b = b[keep]
     xa = np.clip(b[:, 0] - b[:, 2] / 2, 0, cw)
     xb = np.clip(b[:, 0] + b[:, 2] / 2, 0, cw)
     ya = np.clip(b[:, 1] - b[:, 3] / 2, 0, ch)
     yb = np.clip(b[:, 1] + b[:, 3] / 2, 0, ch)
+    if keep_cut:
+        keep = (xb - xa >= 1) & (yb - ya >= 1)
+    else:
+        keep = (b[:, 0] >= 0) & (b[:, 0] < cw) & (b[:, 1] >= 0) & (b[:, 1] < ch)
+    xa, xb, ya, yb = xa[keep], xb[keep], ya[keep], yb[keep]
     return np.stack([(xa + xb) / 2, (ya + yb) / 2, xb - xa, yb - ya], 1)
 
 
@@ -158,7 +168,7 @@ def augment(batch: np.ndarray, boxes: list[np.ndarray], rng: np.random.Generator
         y0, x0 = (crop_offset(hw, src, boxes[k], rng, cfg.object_crop_p, cfg.whole_box, spot, cfg.hard_negative_p)
                   if cfg.crop_hw else (0, 0))
         img = batch[k, y0:y0 + src[0], x0:x0 + src[1]]
-        b = crop_boxes(boxes[k], y0, x0, src) if cfg.crop_hw else boxes[k].copy()
+        b = crop_boxes(boxes[k], y0, x0, src, cfg.keep_cut_boxes) if cfg.crop_hw else boxes[k].copy()
         if src != crop:  # scale jitter: the same area filter as inference's downscale
             img = cv2.resize(img, (crop[1], crop[0]), interpolation=cv2.INTER_AREA)
             b = b * np.array([crop[1] / src[1], crop[0] / src[0]] * 2)
@@ -274,15 +284,19 @@ def predict(model: torch.nn.Module, images: np.ndarray, min_score: float = 0.01,
 
 
 def evaluate(model: torch.nn.Module, images: np.ndarray, boxes: list[np.ndarray],
-             score_threshold: float = 0.15, by_size: bool = False, px_scale: float = 1.0) -> dict[str, Any]:
+             score_threshold: float = 0.15, by_size: bool = False, px_scale: float = 1.0,
+             by_edge: bool = False) -> dict[str, Any]:
     """AP50, top-1 hit / miss / false-alarm rates on a set (boxes in input pixels).
 
     ``by_size`` adds the same per prey-size bin (``metrics.by_prey_size``; ``px_scale`` turns input
-    pixels into the camera frame's, where the bins are defined) under ``"by_size"``.
+    pixels into the camera frame's, where the bins are defined) under ``"by_size"``; ``by_edge``
+    adds them for prey cut by the frame edge and prey inside it (``metrics.by_frame_edge``).
     """
     dets = predict(model, images)
     st = top1_stats(boxes, dets, score_threshold)
-    extra = {"by_size": by_prey_size(boxes, dets, score_threshold, px_scale)} if by_size else {}
+    extra: dict[str, Any] = {"by_size": by_prey_size(boxes, dets, score_threshold, px_scale)} if by_size else {}
+    if by_edge:
+        extra["by_edge"] = by_frame_edge(boxes, dets, score_threshold, (images.shape[2], images.shape[1]), 1.0 / px_scale)
     return {
         "ap50": average_precision(boxes, dets, 0.5),
         "hit_rate": st.hit_rate,

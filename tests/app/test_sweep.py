@@ -1,4 +1,4 @@
-"""Sweep resumption: a finished point is reused only if it was made from the same CNN weights and preset."""
+"""Sweep resumption: a finished point is reused only if it was made from the same CNN weights, preset and pursuit."""
 
 from __future__ import annotations
 
@@ -52,3 +52,17 @@ def test_inputs_follow_the_hold_derived_from_the_cnn_latency(monkeypatch) -> Non
     assert "hold:64" in before  # squeezenet_yolo: 1 ms latency, the preset's hold stands
     monkeypatch.setattr(latency, "fpga_latency_ms", lambda variant: 200.0)
     assert "hold:216" in sweep.point_inputs(POINT)  # a slower CNN: a longer hold, so the point is stale
+
+
+def test_pursuit_is_part_of_key_and_inputs(monkeypatch) -> None:
+    from pymodel.app import closed_loop
+
+    track = {**POINT, "pursuit": "track"}
+    # the authors' pursuit (the default) keeps the key and inputs of points stored before the option
+    assert sweep.point_key({**POINT, "pursuit": "authors"}) == sweep.point_key(POINT)
+    assert sweep.point_inputs({**POINT, "pursuit": "authors"}) == sweep.point_inputs(POINT)
+    assert sweep.point_key(track) == sweep.point_key(POINT) + "_track"
+    before = sweep.point_inputs(track)
+    assert '"standoff_m": 4.5' in before
+    monkeypatch.setitem(closed_loop.PURSUITS, "track", {**closed_loop.PURSUITS["track"], "standoff_m": 3.0})
+    assert sweep.point_inputs(track) != before  # retuned pursuit settings: the stored point is stale

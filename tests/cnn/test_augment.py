@@ -20,6 +20,17 @@ def test_crop_boxes_shift_clip_and_drop():
     assert len(got) == 2
 
 
+def test_crop_boxes_keep_cut_keeps_the_visible_part():
+    boxes = np.array([[50.0, 40.0, 20.0, 10.0],  # inside
+                      [20.0, 30.0, 16.0, 8.0],  # centre outside (x 12..28 -> -13..3): 3 px visible
+                      [23.0, 30.0, 4.0, 4.0],  # x 21..25 -> -4..0: nothing visible, dropped
+                      [10.0, 10.0, 4.0, 4.0]])  # wholly outside, dropped
+    got = crop_boxes(boxes, y0=20, x0=25, crop=(64, 80), keep_cut=True)
+    np.testing.assert_allclose(got, [[25, 20, 20, 10], [1.5, 10, 3, 8]])
+    # without keep_cut the cut drone is dropped (its 3 visible pixels become background)
+    assert len(crop_boxes(boxes, y0=20, x0=25, crop=(64, 80))) == 1
+
+
 def test_object_crops_contain_the_drone():
     rng = np.random.default_rng(0)
     box = np.array([[300.0, 200.0, 12.0, 8.0]])

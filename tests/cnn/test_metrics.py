@@ -7,7 +7,7 @@ import math
 import numpy as np
 import pytest
 
-from pymodel.cnn.metrics import average_precision, by_prey_size, top1_stats
+from pymodel.cnn.metrics import average_precision, by_frame_edge, by_prey_size, top1_stats
 
 GT = [np.array([[50.0, 50.0, 20.0, 20.0]]), np.array([[100.0, 80.0, 30.0, 30.0]]), np.zeros((0, 4))]
 
@@ -57,3 +57,15 @@ def test_by_prey_size_bins_frames_by_the_short_side_in_full_frame_pixels():
     assert rows[1]["ap50"] == 0.0 and rows[1]["hit_rate"] == 0.0  # 30 px off: IoU 0, centre outside
     assert math.isnan(rows[2]["ap50"]) and math.isnan(rows[3]["hit_rate"])
     assert [r["n_frames"] for r in by_prey_size(GT, dets, 0.15)] == [0, 0, 2, 0]  # 20 and 30 px
+
+
+def test_by_frame_edge_splits_prey_cut_by_the_border_from_prey_inside():
+    # in a 120 x 100 frame, GT 0 (x 40..60) is inside, GT 1 (x 85..115) is within 5 px of the right edge
+    dets = [np.array([[50, 50, 20, 20, 0.9]]), np.array([[100, 80, 8, 8, 0.8]]), np.zeros((0, 5))]
+    rows = by_frame_edge(GT, dets, 0.15, frame_wh=(120.0, 100.0), margin_px=5.0)
+    assert [(r["prey"], r["n_frames"]) for r in rows] == [("frame edge", 1), ("inside", 1)]
+    assert rows[0]["ap50"] == 0.0 and rows[0]["hit_rate"] == 1.0  # centre inside the box, IoU 0.07
+    assert rows[1]["ap50"] == pytest.approx(1.0) and rows[1]["hit_rate"] == 1.0
+    # a 1 px margin: x 115 is 5 px from the edge, so both prey count as inside
+    assert [r["n_frames"] for r in by_frame_edge(GT, dets, 0.15, (120.0, 100.0))] == [0, 2]
+
