@@ -21,6 +21,7 @@ COMMANDS: dict[str, tuple[str, str]] = {
     "cnn": ("pymodel.cnn.cli", "train, evaluate and time the CNN drone detectors"),
     "sim": ("pymodel.app.sim", "closed-loop chase + RTL replay + metrics + report (the main job)"),
     "sweep": ("pymodel.app.sweep", "design-space sweep (epoch x CNN x scenario x seed) on Dask"),
+    "reports": ("pymodel.app.reports", "markdown table of keys from sim report.json files"),
     "diagnose": ("pymodel.app.diagnose", "short chases: why the SNN / fused output misses, open-loop sweeps"),
 }
 
