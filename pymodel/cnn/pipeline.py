@@ -43,10 +43,12 @@ FRAME_W, FRAME_H = 640, 480
 # Per-variant training length: the small network gets more epochs for the same wall time. All use
 # whole-box object crops, scale jitter (30 % of crops downscaled by up to 2x, and boxes too large
 # for the crop always) and the GIoU term; the two larger ones also hard negatives: see train.py.
+# googlenet_yolo keeps drones cut by the crop edge (keep_cut_boxes); resnet_retina does not: its
+# 100-epoch run with it was not better (docs/cnn.md, Results), so its shipped recipe stands.
 _RECIPE = {"whole_box": True, "scale_p": 0.3, "scale_min": 0.5, "giou_weight": 1.0}
 TRAIN_CONFIGS: dict[str, TrainConfig] = {
     "squeezenet_yolo": TrainConfig(epochs=60, **_RECIPE),
-    "googlenet_yolo": TrainConfig(epochs=60, hard_negative_p=0.5, **_RECIPE),
+    "googlenet_yolo": TrainConfig(epochs=60, hard_negative_p=0.5, keep_cut_boxes=True, **_RECIPE),
     "resnet_retina": TrainConfig(epochs=80, hard_negative_p=0.5, **_RECIPE),
 }
 CHECK_AP50_TOLERANCE = 0.03  # the test's tolerance on the check-set AP50 (rendering may differ slightly)
@@ -197,7 +199,10 @@ def model_card(records: list[dict[str, Any]]) -> str:
             f"seed {c['seed']}, {c['threads']} threads; {_recipe(c)}; {t['seconds'] / 60:.1f} min; final epoch loss "
             f"{t['epoch_loss'][-1]:.3f}; weights {r['weights_bytes'] / 1e6:.2f} MB.")
     loads = ", ".join(f"{r['variant']} {r.get('load_avg_1min', float('nan')):.1f}" for r in records)
-    lines += ["", f"Machine: {r0['machine']}. The machine was shared with other jobs: 1-minute load average",
+    machines = {r["machine"] for r in records}
+    machine = (f"Machine: {r0['machine']}" if len(machines) == 1 else  # variants retrained on another machine kind
+               "Machines: " + "; ".join(f"{r['variant']} on {r['machine']}" for r in records))
+    lines += ["", f"{machine}. The machine was shared with other jobs: 1-minute load average",
               f"when the CPU latency was measured: {loads} (on 2 cores a load above 2 inflates the CPU figures;",
               "`make bench` measures them again).", "",
               "## Limits",
@@ -219,6 +224,8 @@ def _recipe(c: dict[str, Any]) -> str:
                  f"brightness +-{c.get('brightness', 20.0)}")
     if c.get("giou_weight", 0.0) > 0:
         parts.append(f"GIoU loss weight {c['giou_weight']}")
+    if c.get("keep_cut_boxes"):
+        parts.append("drones cut by the crop edge kept as clipped boxes")
     if c.get("hard_negative_p", 0.0) > 0:
         parts.append(f"hard negatives: {c['hard_negative_p']:.0%} of background crops on mined false alarms "
                      f"(top {c['mine_per_frame']} per frame, score >= {c['mine_min_score']}, "

@@ -3,13 +3,23 @@ the simulator regenerates here at its fixed seed (full 640 x 480 frames through 
 
 from __future__ import annotations
 
+from dataclasses import asdict
+
 import numpy as np
 import pytest
 
 from pymodel.cnn.detector import WEIGHTS_DIR, load_detector, weights_path
 from pymodel.cnn.metrics import average_precision
 from pymodel.cnn.models import VARIANTS
-from pymodel.cnn.pipeline import CHECK_AP50_TOLERANCE, DATASETS, FRAME_H, FRAME_W, shipped_metrics
+from pymodel.cnn.pipeline import (
+    CHECK_AP50_TOLERANCE,
+    DATASETS,
+    FRAME_H,
+    FRAME_W,
+    TRAIN_CONFIGS,
+    shipped_metrics,
+)
+from pymodel.cnn.train import TrainConfig
 
 
 @pytest.fixture(scope="module")
@@ -30,6 +40,16 @@ def test_model_card_and_metrics_present():
     for v in VARIANTS:
         assert v in card.read_text()
         assert weights_path(v).stat().st_size < 8e6, "each weights file stays a few MB"
+
+
+@pytest.mark.parametrize("variant", list(VARIANTS))
+def test_shipped_weights_were_trained_with_the_current_recipe(variant):
+    # `make train-cnn` trains TRAIN_CONFIGS on DATASETS: a recipe changed without retraining and
+    # shipping would leave weights that the make target no longer reproduces. Settings added since a
+    # checkpoint was trained default to the old behaviour, so a missing one reads as its default.
+    meta = load_detector(variant).meta
+    assert {**asdict(TrainConfig()), **meta["train"]["config"]} == asdict(TRAIN_CONFIGS[variant])
+    assert meta["datasets"] == {k: asdict(v) for k, v in DATASETS.items()}
 
 
 @pytest.mark.parametrize("variant", list(VARIANTS))
