@@ -168,15 +168,10 @@ def write_tables(out: Path, rows: list[dict[str, Any]], args: argparse.Namespace
         w.writeheader()
         w.writerows(rows)
     os.replace(out / "sweep.csv.tmp", out / "sweep.csv")
+    from pymodel.app.reports import markdown_table
+
     cmd = " ".join(["python -m pymodel sweep", *sys.argv[2:]]) if len(sys.argv) > 1 else "make sweep"
-    lines = [f"Command: `{cmd}`", "", "| " + " | ".join(COLUMNS) + " |", "|" + "---|" * len(COLUMNS)]
-    for r in rows:
-        cells = []
-        for c in COLUMNS:
-            v = r.get(c)
-            cells.append(f"{v:.3f}" if isinstance(v, float) else str(v))
-        lines.append("| " + " | ".join(cells) + " |")
-    (out / "sweep.md.tmp").write_text("\n".join(lines) + "\n")
+    (out / "sweep.md.tmp").write_text(f"Command: `{cmd}`\n\n{markdown_table(rows, list(COLUMNS))}\n")
     os.replace(out / "sweep.md.tmp", out / "sweep.md")
 
 

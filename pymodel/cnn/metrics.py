@@ -102,6 +102,16 @@ def top1_stats(gts: list[np.ndarray], dets: list[np.ndarray], score_threshold: f
 SIZE_BIN_EDGES_PX = (0.0, 6.0, 15.0, 40.0, float("inf"))  # short side of the prey box, 640 x 480 pixels
 
 
+def _subset_scores(gts: list[np.ndarray], dets: list[np.ndarray], idx: list[int],
+                   score_threshold: float) -> dict:
+    """Frame count, AP50 and top-1 hit rate over the frames ``idx`` (NaN for an empty subset)."""
+    g = [gts[i] for i in idx]
+    d = [dets[i] for i in idx]
+    return {"n_frames": len(idx),
+            "ap50": average_precision(g, d, 0.5) if idx else float("nan"),
+            "hit_rate": top1_stats(g, d, score_threshold).hit_rate if idx else float("nan")}
+
+
 def by_prey_size(gts: list[np.ndarray], dets: list[np.ndarray], score_threshold: float,
                  px_scale: float = 1.0, edges: tuple[float, ...] = SIZE_BIN_EDGES_PX) -> list[dict]:
     """AP50 and top-1 hit rate over the frames whose prey box falls in each short-side bin.
@@ -113,18 +123,10 @@ def by_prey_size(gts: list[np.ndarray], dets: list[np.ndarray], score_threshold:
     """
     shorts = [float(np.min(np.asarray(g, np.float64).reshape(-1, 4)[:, 2:4], axis=1).max()) * px_scale
               if len(g) else None for g in gts]
-    rows = []
-    for lo, hi in zip(edges[:-1], edges[1:]):
-        idx = [i for i, s in enumerate(shorts) if s is not None and lo <= s < hi]
-        g = [gts[i] for i in idx]
-        d = [dets[i] for i in idx]
-        rows.append({
-            "short_side_px": [lo, hi if np.isfinite(hi) else None],  # None: no upper edge (JSON has no inf)
-            "n_frames": len(idx),
-            "ap50": average_precision(g, d, 0.5) if idx else float("nan"),
-            "hit_rate": top1_stats(g, d, score_threshold).hit_rate if idx else float("nan"),
-        })
-    return rows
+    return [{"short_side_px": [lo, hi if np.isfinite(hi) else None],  # None: no upper edge (JSON has no inf)
+             **_subset_scores(gts, dets, [i for i, s in enumerate(shorts) if s is not None and lo <= s < hi],
+                              score_threshold)}
+            for lo, hi in zip(edges[:-1], edges[1:])]
 
 
 def by_frame_edge(gts: list[np.ndarray], dets: list[np.ndarray], score_threshold: float,
@@ -142,16 +144,6 @@ def by_frame_edge(gts: list[np.ndarray], dets: list[np.ndarray], score_threshold
         return bool(np.any((b[:, 0] - b[:, 2] / 2 <= margin_px) | (b[:, 0] + b[:, 2] / 2 >= w - margin_px)
                            | (b[:, 1] - b[:, 3] / 2 <= margin_px) | (b[:, 1] + b[:, 3] / 2 >= h - margin_px)))
 
-    rows = []
-    for where, want in (("frame edge", True), ("inside", False)):
-        idx = [i for i, g in enumerate(gts) if len(g) and cut(g) == want]
-        g = [gts[i] for i in idx]
-        d = [dets[i] for i in idx]
-        rows.append({
-            "prey": where,
-            "n_frames": len(idx),
-            "ap50": average_precision(g, d, 0.5) if idx else float("nan"),
-            "hit_rate": top1_stats(g, d, score_threshold).hit_rate if idx else float("nan"),
-        })
-    return rows
-
+    return [{"prey": where, **_subset_scores(gts, dets, [i for i, g in enumerate(gts) if len(g) and cut(g) == want],
+                                              score_threshold)}
+            for where, want in (("frame edge", True), ("inside", False))]

@@ -66,3 +66,13 @@ def test_pursuit_is_part_of_key_and_inputs(monkeypatch) -> None:
     assert '"standoff_m": 4.5' in before
     monkeypatch.setitem(closed_loop.PURSUITS, "track", {**closed_loop.PURSUITS["track"], "standoff_m": 3.0})
     assert sweep.point_inputs(track) != before  # retuned pursuit settings: the stored point is stale
+
+
+def test_tables_hold_every_row_and_column(tmp_path: Path) -> None:
+    row = {**POINT, "pursuit": "authors", "cnn_latency_ms": 1.064, "fused_hit_rate": 0.98765, "snn_hit_rate": None}
+    sweep.write_tables(tmp_path, [row, {**row, "seed": 1}], None)
+    md = (tmp_path / "sweep.md").read_text().splitlines()
+    assert md[0].startswith("Command: `") and md[2] == "| " + " | ".join(sweep.COLUMNS) + " |"
+    assert len(md) == 6 and "| 0.988 |" in md[4] and "| n/a |" in md[4]  # floats to 3 digits, missing as n/a
+    with open(tmp_path / "sweep.csv") as f:
+        assert len(f.read().splitlines()) == 3
