@@ -9,7 +9,10 @@ it bit for bit). Reported:
   clear and the result handshake), and rtl_epoch_end_cycles_empty for an epoch without events;
 - rtl_max_outputs_per_s_at_83mhz: 83.33 MHz / rtl_epoch_end_cycles (paper: 264 outputs/s);
 - verilator_cycles_per_s: simulated clocks per CPU second of the simulator process (cocotb
-  testbench included, so this is the verification speed, not the bare model's).
+  testbench included, so this is the verification speed, not the bare model's);
+- verilator_replay_cycles_per_s: the same for `make sim`'s replay harness on the same stream
+  (verif/snn_top/snn_replay_tb.v: records from a source in the simulator, a build that makes only
+  the harness's ports visible to VPI), which passes the same checks.
 synth_* figures come from benchmarks/bench_synth.py (scripts/synth.py).
 """
 
@@ -31,6 +34,7 @@ def run() -> dict[str, float | int | str]:
     from pymodel.config import SnnConfig
     from pymodel.snn import fifo_model
     from verif.common.rtl_sim import results, run_tb
+    from verif.replay import run_replay
     from verif.snn_top.test_snn_top import TB_DIR, full_vectors
 
     cfg = SnnConfig()
@@ -43,6 +47,10 @@ def run() -> dict[str, float | int | str]:
         if results(xml) != (1, 0):
             raise RuntimeError("the full-size snn_top run failed its checks (see verif/snn_top)")
         m = json.loads(metrics_path.read_text())
+        replay_metrics = Path(tmp) / "replay_metrics.json"
+        if results(run_replay(vec, "verilator", "bench", Path(tmp), env={"SNN_METRICS": str(replay_metrics)})) != (1, 0):
+            raise RuntimeError("the full-size replay harness run failed its checks (see verif/snn_top)")
+        r = json.loads(replay_metrics.read_text())
     close = int(m["close_cycles_full"])
     return {
         "rtl_cycles_per_event": round(float(m["cycles_per_record"]), 4),
@@ -51,6 +59,7 @@ def run() -> dict[str, float | int | str]:
         "rtl_max_outputs_per_s_at_83mhz": round(CLOCK_HZ / close, 1),
         "rtl_bench_events_per_epoch_min": int(m["events_per_epoch_min"]),
         "verilator_cycles_per_s": round(m["edges"] / m["sim_cpu_s"], 1),
+        "verilator_replay_cycles_per_s": round(r["edges"] / r["sim_cpu_s"], 1),
         "verilator_sim_clocks": int(m["edges"]),
     }
 

@@ -1,9 +1,11 @@
 """Replay a golden vector directory through the RTL top (snn_top) and report the comparison.
 
-This is the entry point `make sim` uses (pymodel/app/rtl_check.py): the same cocotb testbench
-as verif/snn_top (tb_snn_top.run_vectors: records back to back, an always-ready result sink,
-every epoch and both histograms compared bit for bit, every epoch close timed against
-pymodel.snn.fifo_model), built for the vector directory's own configuration.
+This is the entry point `make sim` uses (pymodel/app/rtl_check.py). The records go back to back
+into snn_top with an always-ready result sink, from a source in the simulator
+(verif/snn_top/snn_replay_tb.v, which keeps the rules of tb_snn_top's cocotb driver; test_snn_top
+checks that both give the same accept and result edges), and the cocotb test tb_snn_replay then
+checks the log exactly as tb_snn_top does: every epoch and both histograms bit for bit, every epoch
+close timed against pymodel.snn.fifo_model. The build is for the vector directory's own configuration.
 """
 
 from __future__ import annotations
@@ -15,9 +17,23 @@ from typing import Any
 
 from pymodel.snn.vectors import read_vectors
 from verif.common.cocotb_run import failure_messages
-from verif.common.rtl_sim import results, run_tb
+from verif.common.rtl_sim import CORE_FILES, results, run_tb
+from verif.common.snn_io import write_replay_plan
 
 TB_DIR = Path(__file__).resolve().parent / "snn_top"
+REPLAY_BLOCK = "snn_replay"  # its builds are under build/verif/snn_replay/<config>/
+REPLAY_FILES = (*CORE_FILES, str(TB_DIR / "snn_replay_tb.v"))
+
+
+def run_replay(vec_dir: str | Path, sim: str, run_tag: str, work: Path, env: dict[str, str] | None = None) -> Path:
+    """Write the item file of `vec_dir` into `work`, run tb_snn_replay on it; returns the results XML."""
+    vec = read_vectors(vec_dir)
+    plan, log = work / "plan.hex", work / "replay.log"
+    write_replay_plan(vec, plan)
+    return run_tb(block=REPLAY_BLOCK, toplevel="snn_replay_tb", tb_module="tb_snn_replay", tb_dir=TB_DIR,
+                  cfg=vec.config, sim=sim, run_tag=run_tag, rtl_files=REPLAY_FILES, ports_only=True,
+                  env={"SNN_VECTORS": str(Path(vec_dir).resolve()), "SNN_REPLAY_LOG": str(log), **(env or {})},
+                  plusargs=[f"+REPLAY_PLAN={plan}", f"+REPLAY_LOG={log}", f"+REPLAY_EPOCHS={len(vec.epochs)}"])
 
 
 def replay_vectors(vec_dir: str | Path, sim: str = "verilator") -> dict[str, Any]:
@@ -27,10 +43,8 @@ def replay_vectors(vec_dir: str | Path, sim: str = "verilator") -> dict[str, Any
     vec = read_vectors(vec_dir)
     with tempfile.TemporaryDirectory() as tmp:
         metrics_path = Path(tmp) / "metrics.json"
-        xml = run_tb(block="snn_top", toplevel="snn_top", tb_module="tb_snn_top", tb_dir=TB_DIR, cfg=vec.config,
-                     sim=sim, run_tag=f"replay_{Path(vec_dir).name}",
-                     env={"SNN_VECTORS": str(Path(vec_dir).resolve()), "SNN_MODE": "ready",
-                          "SNN_METRICS": str(metrics_path)})
+        xml = run_replay(vec_dir, sim, f"replay_{Path(vec_dir).name}", Path(tmp),
+                         env={"SNN_METRICS": str(metrics_path)})
         tests, failed = results(xml)
         metrics = json.loads(metrics_path.read_text()) if metrics_path.exists() else {}
     exact = tests == 1 and failed == 0

@@ -90,10 +90,11 @@ def test_short_rtl_replay_is_bit_exact(chase, tmp_path):
     # the RTL was built for the run's config (the preset's gate), not for the defaults
     from pymodel.snn.vectors import read_vectors
     from verif.common.cocotb_run import BUILD, cfg_tag
+    from verif.replay import REPLAY_BLOCK
 
     assert log.snn_cfg.gate_px_sq == PRESETS["chase"]["gate_px_sq"] != 15000
     assert read_vectors(tmp_path / "vectors").config == log.snn_cfg
-    include = (BUILD / "snn_top" / cfg_tag(log.snn_cfg) / "include" / "snn_config.vh").read_text()
+    include = (BUILD / REPLAY_BLOCK / cfg_tag(log.snn_cfg) / "include" / "snn_config.vh").read_text()
     assert f"localparam integer GATE_PX_SQ = {log.snn_cfg.gate_px_sq};" in include
 
 

@@ -15,7 +15,7 @@ from collections.abc import Mapping, Sequence
 from pathlib import Path
 
 from cocotb_tools.check_results import get_results
-from cocotb_tools.runner import get_runner
+from cocotb_tools.runner import Verilator, get_runner
 
 from pymodel.config import SnnConfig
 from verif.common.cocotb_run import BUILD, LINT_WAIVERS, RTL, cfg_tag, include_dir
@@ -37,6 +37,15 @@ def _tool_env() -> None:
         os.environ["MAKEFLAGS"] = (os.environ.get("MAKEFLAGS", "") + " CFG_CXXFLAGS_PCH_I=-include").strip()
 
 
+class PortsOnlyVerilator(Verilator):
+    """cocotb's Verilator runner without --public-flat-rw: VPI sees the top-level ports only, and
+    Verilator may optimise everything inside (the flag made the snn_top model several times slower).
+    The runner has no option for it, so the build command is filtered (cocotb_tools 2.1)."""
+
+    def _build_command(self):
+        return [[a for a in cmd if a != "--public-flat-rw"] for cmd in super()._build_command()]
+
+
 def run_tb(
     *,
     block: str,
@@ -49,8 +58,14 @@ def run_tb(
     rtl_files: Sequence[str] = CORE_FILES,
     env: Mapping[str, str] | None = None,
     parameters: Mapping[str, int] | None = None,
+    plusargs: Sequence[str] = (),
+    ports_only: bool = False,
 ) -> Path:
-    """Build once per (block, cfg, sim) and run `tb_module`; returns the results XML path."""
+    """Build once per (block, cfg, sim) and run `tb_module`; returns the results XML path.
+
+    `rtl_files` are names in rtl/ or absolute paths (testbench-only Verilog under verif/).
+    `ports_only`: a Verilator build whose VPI sees the toplevel's ports only (PortsOnlyVerilator).
+    """
     _tool_env()
     if str(tb_dir) not in sys.path:
         sys.path.insert(0, str(tb_dir))
@@ -61,12 +76,12 @@ def run_tb(
     for f in sorted(rtl_files) + ["snn_geometry.vh"]:
         digest.update((RTL / f).read_bytes())
     digest.update(repr(sorted((parameters or {}).items())).encode())
-    build_dir = base / f"{sim}_{digest.hexdigest()[:8]}"
+    build_dir = base / f"{sim}{'_ports' if ports_only and sim == 'verilator' else ''}_{digest.hexdigest()[:8]}"
     build_dir.mkdir(parents=True, exist_ok=True)
     build_args: list[str] = []
     if sim == "verilator":
         build_args = [str(LINT_WAIVERS), "-Wno-fatal", "--x-assign", "fast", "--x-initial", "fast"]
-    runner = get_runner(sim)
+    runner = PortsOnlyVerilator() if ports_only and sim == "verilator" else get_runner(sim)
     with open(base / f".{sim}.lock", "w") as lock:
         fcntl.flock(lock, fcntl.LOCK_EX)
         runner.build(
@@ -77,10 +92,16 @@ def run_tb(
     run_dir = build_dir / f"run_{run_tag}"
     run_dir.mkdir(parents=True, exist_ok=True)
     xml = run_dir / "results.xml"
-    runner.test(
-        test_module=tb_module, hdl_toplevel=toplevel, build_dir=build_dir, test_dir=run_dir,
-        extra_env=dict(env or {}), results_xml=str(xml),
-    )
+    xml.unlink(missing_ok=True)
+    try:
+        runner.test(
+            test_module=tb_module, hdl_toplevel=toplevel, build_dir=build_dir, test_dir=run_dir,
+            extra_env=dict(env or {}), results_xml=str(xml), plusargs=list(plusargs),
+        )
+    except SystemExit:
+        # under pytest the runner exits on a failed cocotb test; the caller reads the results
+        if not xml.exists():
+            raise
     return xml
 
 

@@ -9,9 +9,9 @@ from __future__ import annotations
 
 import numpy as np
 
-from pymodel.config import HIST_BITS, SnnConfig
+from pymodel.config import HIST_BITS, RecordKind, SnnConfig
 from pymodel.snn.fifo_model import geometry
-from pymodel.snn.records import EPOCH_DTYPE
+from pymodel.snn.records import EPOCH_DTYPE, tick_records
 
 
 def pack_records(records: np.ndarray) -> list[int]:
@@ -35,6 +35,65 @@ def depth_beats(depth_map: np.ndarray, cfg: SnnConfig) -> list[tuple[int, int, i
         for cb in range(ncb):
             beats.append((r, cb, int.from_bytes(row[cb].tobytes(), "little")))
     return beats
+
+
+def driver_plan(vec) -> list[tuple[str, int]]:
+    """What a host sends for a vector directory: ("rec", record word) and ("depth", map index) steps.
+
+    A DEPTH marker whose map is in the directory is preceded by the map's write (while the core is
+    idle); in time mode a TICK at the marker's time comes first, because the marker's time closes
+    the epochs before it, which still use the old map.
+    """
+    recs = vec.records
+    words = pack_records(recs)
+    time_mode = vec.config.epoch_mode == "time"
+    plan: list[tuple[str, int]] = []
+    for i in range(len(recs)):
+        if recs["kind"][i] == RecordKind.DEPTH:
+            m = int(recs["lanes"][i, 0])
+            if time_mode:
+                plan.append(("rec", pack_records(tick_records([int(recs["t"][i])]))[0]))
+            if m < len(vec.depth_maps):
+                plan.append(("depth", m))
+        plan.append(("rec", words[i]))
+    return plan
+
+
+def write_replay_plan(vec, path) -> int:
+    """The plan of `vec` as the item file of verif/snn_top/snn_replay_tb.v; returns the item count.
+
+    One line per item: "0 <record>", or a depth map's beats as "1 <beat>" (the first) and "2 <beat>",
+    a beat being {codes, block column (16 bits), row (16 bits)}, all in hex.
+    """
+    lines = []
+    for what, arg in driver_plan(vec):
+        if what == "rec":
+            lines.append(f"0 {arg:x}")
+            continue
+        for k, (r, cb, codes) in enumerate(depth_beats(vec.depth_maps[arg], vec.config)):
+            lines.append(f"{1 if k == 0 else 2} {(codes << 32) | (cb << 16) | r:x}")
+    with open(path, "w") as f:
+        f.write("\n".join(lines) + "\n")
+    return len(lines)
+
+
+def read_replay_log(path, cfg: SnnConfig):
+    """Parse snn_replay_tb's log: (result items (epoch, hist rows, hist cols, edge), epoch-end
+    cycles, accept edges, final edge or None when the run did not finish)."""
+    items, close_cycles, accepts, end = [], [], [], None
+    with open(path) as f:
+        for line in f:
+            tag, *fields = line.split()
+            if tag == "A":
+                accepts.append(int(fields[0]))
+            elif tag == "R":
+                items.append((decode_result(int(fields[1], 16)), decode_hist(int(fields[2], 16), cfg.row_bins),
+                              decode_hist(int(fields[3], 16), cfg.col_bins), int(fields[0])))
+            elif tag == "C":
+                close_cycles.append(int(fields[0]))
+            elif tag == "D":
+                end = int(fields[0])
+    return items, close_cycles, accepts, end
 
 
 def decode_result(value: int) -> np.void:

@@ -19,6 +19,7 @@ import os
 import random
 import time
 from collections.abc import Iterator
+from dataclasses import dataclass
 
 import cocotb
 import numpy as np
@@ -30,7 +31,14 @@ from pymodel.snn import fifo_model
 from pymodel.snn.records import tick_records
 from pymodel.snn.vectors import read_vectors
 from verif.common.cfg_ports import drive_cfg_ports
-from verif.common.snn_io import compare_epoch, decode_hist, decode_result, depth_beats, pack_records
+from verif.common.snn_io import (
+    compare_epoch,
+    decode_hist,
+    decode_result,
+    depth_beats,
+    driver_plan,
+    pack_records,
+)
 
 IDLE_PATTERN = [1, 1, 0, 1, 0, 0, 1, 1, 1, 0]  # 1 = offer a record this clock
 READY_PATTERN = [1, 0, 0, 1, 1, 0, 1, 0]
@@ -66,7 +74,7 @@ class RecordDriver:
     def __init__(self, dut, vec, pattern: Iterator[int], respect_ready: bool):
         self.dut, self.vec, self.cfg = dut, vec, vec.config
         self.pattern, self.respect_ready = pattern, respect_ready
-        self.items = self._plan(vec)
+        self.items = driver_plan(vec)
         self.pos = 0
         self.offering = False
         self.beats: list[tuple[int, int, int]] = []
@@ -75,22 +83,6 @@ class RecordDriver:
         self.last_accept = -10
         self.valid_driven = False
         self.hold_t: int | None = None  # if set, offer no record with t >= hold_t (a test pauses here)
-
-    def _plan(self, vec) -> list[tuple[str, object]]:
-        """The input sequence: ("rec", value) and ("depth", map index) steps."""
-        recs = vec.records
-        words = pack_records(recs)
-        time_mode = self.cfg.epoch_mode == "time"
-        plan: list[tuple[str, object]] = []
-        for i in range(len(recs)):
-            if recs["kind"][i] == RecordKind.DEPTH:
-                m = int(recs["lanes"][i, 0])
-                if time_mode:  # the DEPTH record's time closes epochs with the OLD map: close them first
-                    plan.append(("rec", pack_records(tick_records([int(recs["t"][i])]))[0]))
-                if m < len(vec.depth_maps):
-                    plan.append(("depth", m))
-            plan.append(("rec", words[i]))
-        return plan
 
     @property
     def done(self) -> bool:
@@ -229,16 +221,16 @@ async def stream_and_check(dut, core, vec) -> None:
     else:
         in_pat = iter(lambda: int(rng.random() < 0.7), 2)
         ready_pat = iter(lambda: int(rng.random() < 0.5), 2)
-    sb = Scoreboard(vec, os.environ.get("SNN_CORRUPT") == "1")
     mon = ResultMonitor(dut, cfg, ready_pat, core)
     edge = 0
+    accept_edges: list[int] | None = None
+    wall = cpu = 0.0
     if drop_mode:
         await _drive_arrivals(dut, vec, mon)
     else:
         drv = RecordDriver(dut, vec, in_pat, respect_ready=True)
         wall0, cpu0 = time.perf_counter(), time.process_time()
-        timeout = 200 * len(vec.records) + 50 * fifo_model.close_cycles(cfg, False) * (len(vec.epochs) + 2) \
-            + 4 * cfg.height * cfg.width + 10_000
+        timeout = replay_timeout(vec)
         while not (drv.done and len(mon.items) >= len(vec.epochs) and int(dut.st_idle.value)):
             await RisingEdge(dut.clk)
             edge += 1
@@ -246,10 +238,49 @@ async def stream_and_check(dut, core, vec) -> None:
             mon.step(edge)
             assert edge < timeout, f"timeout: {len(mon.items)} of {len(vec.epochs)} epochs after {edge} edges"
         wall, cpu = time.perf_counter() - wall0, time.process_time() - cpu0
+        accept_edges = drv.accept_edges
     for _ in range(3):
         await RisingEdge(dut.clk)
         mon.step(edge)
-    for got, hr, hc, _ in mon.items:
+    observed = Observed(mon.items, mon.close_cycles, accept_edges, edge, wall, cpu)
+    check_observed(dut, core, vec, "drop" if drop_mode else mode, observed)
+
+
+def replay_timeout(vec) -> int:
+    """Clocks after which a replay of `vec` is considered hung."""
+    cfg = vec.config
+    return 200 * len(vec.records) + 50 * fifo_model.close_cycles(cfg, False) * (len(vec.epochs) + 2) \
+        + 4 * cfg.height * cfg.width + 10_000
+
+
+@dataclass
+class Observed:
+    """What one run showed: result beats (epoch record, row and column histograms, handshake edge),
+    the epoch-end cycles read after each, the edges a record was accepted on (back-to-back runs),
+    the edges until the end, and the wall and CPU seconds of the streaming."""
+
+    items: list[tuple[np.void, np.ndarray, np.ndarray, int]]
+    close_cycles: list[int]
+    accept_edges: list[int] | None
+    edges: int
+    wall_s: float
+    cpu_s: float
+
+
+def check_observed(dut, core, vec, mode: str, obs: Observed) -> None:
+    """Every check of a run against the vector directory: epochs and histograms bit for bit, epoch-end
+    cycles, the service model edge for edge (back to back), status counters; writes SNN_METRICS.
+
+    `mode` is SNN_MODE ("ready", "idle", "stress") or "drop" for a clock-exact arrival replay.
+    """
+    cfg = vec.config
+    drop_mode = mode == "drop"
+    if os.environ.get("SNN_OBSERVED"):  # for tests that compare two runs clock for clock
+        with open(os.environ["SNN_OBSERVED"], "w") as f:
+            json.dump({"accept_edges": obs.accept_edges, "result_edges": [it[3] for it in obs.items],
+                       "close_cycles": obs.close_cycles}, f)
+    sb = Scoreboard(vec, os.environ.get("SNN_CORRUPT") == "1")
+    for got, hr, hc, _ in obs.items:
         sb.check(got, hr, hc)
     if sb.n != len(vec.epochs):
         sb.errors.append(f"{sb.n} epochs received, {len(vec.epochs)} expected")
@@ -257,20 +288,22 @@ async def stream_and_check(dut, core, vec) -> None:
     # cycle costs of every epoch close are the model's constants
     want_cycles = [fifo_model.close_cycles(cfg, int(e["n_events"]) == 0) for e in vec.epochs]
     # (exact with an always-ready result sink; backpressure can only add waiting clocks)
-    sink_stalls = not (mode == "ready" or drop_mode)
-    bad = [(g, w) for g, w in zip(mon.close_cycles, want_cycles) if (g < w if sink_stalls else g != w)]
-    if bad or len(mon.close_cycles) < len(want_cycles) - 1:
-        sb.errors.append(f"epoch-end cycles {mon.close_cycles[:8]}..., model {want_cycles[:8]}...")
-    if not drop_mode and mode == "ready":
+    sink_stalls = mode not in ("ready", "drop")
+    close_cycles = obs.close_cycles
+    bad = [(g, w) for g, w in zip(close_cycles, want_cycles) if (g < w if sink_stalls else g != w)]
+    if bad or len(close_cycles) < len(want_cycles) - 1:
+        sb.errors.append(f"epoch-end cycles {close_cycles[:8]}..., model {want_cycles[:8]}...")
+    if mode == "ready":
         # the service model: replaying the accept edges must give the same result handshake edges
-        acc = np.asarray(drv.accept_edges, np.int64)
-        driven = _driven_records(vec, drv)
+        assert obs.accept_edges is not None
+        acc = np.asarray(obs.accept_edges, np.int64)
+        driven = _driven_records(vec)
         tr = fifo_model.simulate(driven, acc, cfg)
         model_hs = [int(e) + fifo_model.close_cycles(cfg, bool(em)) for e, em in zip(tr.close_edges, tr.close_empty)]
-        got_hs = [it[3] for it in mon.items]
+        got_hs = [it[3] for it in obs.items]
         if model_hs != got_hs:
             sb.errors.append(f"result handshake edges {got_hs[:6]}..., service model {model_hs[:6]}...")
-        dut._log.info("records %d, edges %d", len(acc), edge)
+        dut._log.info("records %d, edges %d", len(acc), obs.edges)
         if os.environ.get("SNN_METRICS"):
             # clocks per record while the core was taking records: from the first record after the
             # last depth-map write to the last result, minus the epoch closes, over those records
@@ -280,9 +313,9 @@ async def stream_and_check(dut, core, vec) -> None:
             closing = sum(fifo_model.close_cycles(cfg, bool(em)) + 1
                           for ce, em in zip(tr.close_edges, tr.close_empty) if ce >= acc[first])
             metrics = {
-                "records": len(acc), "edges": edge, "sim_wall_s": wall, "sim_cpu_s": cpu,
+                "records": len(acc), "edges": obs.edges, "sim_wall_s": obs.wall_s, "sim_cpu_s": obs.cpu_s,
                 "cycles_per_record": (span - closing) / (len(acc) - first),
-                "close_cycles_full": max(mon.close_cycles), "close_cycles_min": min(mon.close_cycles),
+                "close_cycles_full": max(close_cycles), "close_cycles_min": min(close_cycles),
                 "events_per_epoch_min": int(vec.epochs["n_events"].min()),
             }
             with open(os.environ["SNN_METRICS"], "w") as f:
@@ -313,15 +346,13 @@ async def stream_and_check(dut, core, vec) -> None:
     dut._log.info("%d epochs bit-exact (%d with a layer-3 position)", sb.n, int(vec.epochs["l3_valid"].sum()))
 
 
-def _driven_records(vec, drv: RecordDriver) -> np.ndarray:
+def _driven_records(vec) -> np.ndarray:
     """The record sequence the driver actually sent (with the TICKs it put before DEPTH markers)."""
-    out = []
     recs = vec.records
-    for i in range(len(recs)):
-        if recs["kind"][i] == RecordKind.DEPTH and vec.config.epoch_mode == "time":
-            out.append(tick_records([int(recs["t"][i])]))
-        out.append(recs[i: i + 1])
-    return np.concatenate(out)
+    at = np.nonzero(recs["kind"] == RecordKind.DEPTH)[0]
+    if vec.config.epoch_mode != "time" or not at.size:
+        return recs
+    return np.insert(recs, at, tick_records(recs["t"][at].tolist()))
 
 
 async def _drive_arrivals(dut, vec, mon: ResultMonitor) -> None:

@@ -11,6 +11,7 @@ and one full 640 x 480 run under Verilator.
 
 from __future__ import annotations
 
+import json
 from pathlib import Path
 
 import numpy as np
@@ -21,9 +22,11 @@ from pymodel.snn import fifo_model
 from pymodel.snn import records as R
 from pymodel.snn.event_model import run as golden_run
 from pymodel.snn.synthetic import SyntheticParams, synthetic_stream
-from pymodel.snn.vectors import write_vectors
+from pymodel.snn.vectors import read_vectors, write_vectors
 from verif.common.cocotb_run import BUILD
 from verif.common.rtl_sim import results, run_tb
+from verif.common.snn_io import driver_plan
+from verif.replay import replay_vectors, run_replay
 
 TB_DIR = Path(__file__).resolve().parent
 SMALL = SnnConfig(width=64, height=48)
@@ -58,10 +61,12 @@ def make_vectors(name: str, cfg: SnnConfig, seed: int, *, epochs: int = 8, extra
 
 
 def _run(name: str, cfg: SnnConfig, sim: str, vec: Path, mode: str = "ready", seed: int = 0,
-         corrupt: bool = False) -> None:
+         corrupt: bool = False, observed: Path | None = None) -> None:
+    env = {"SNN_VECTORS": str(vec), "SNN_MODE": mode, "SNN_SEED": str(seed), "SNN_CORRUPT": "1" if corrupt else "0"}
+    if observed is not None:
+        env["SNN_OBSERVED"] = str(observed)
     xml = run_tb(block="snn_top", toplevel="snn_top", tb_module="tb_snn_top", tb_dir=TB_DIR, cfg=cfg, sim=sim,
-                 run_tag=name, env={"SNN_VECTORS": str(vec), "SNN_MODE": mode, "SNN_SEED": str(seed),
-                                    "SNN_CORRUPT": "1" if corrupt else "0"})
+                 run_tag=name, env=env)
     tests, failed = results(xml)
     assert tests == 1 and failed == 0
 
@@ -71,6 +76,37 @@ def test_small_back_to_back(sim):
     """Records back to back, a second depth map mid-stream; also checks the service model edge for edge."""
     vec = make_vectors("small_s1", SMALL, seed=1, extra_depth=True)
     _run(f"b2b_{sim}", SMALL, sim, vec, "ready")
+
+
+@pytest.mark.parametrize("sim", ["icarus", "verilator"])
+def test_file_source_equals_cocotb_driver(sim, tmp_path):
+    """The replay harness of `make sim` (snn_replay_tb.v: source and logger in the simulator) against
+    the cocotb driver on the same vectors (a mid-stream depth map included): both pass every check
+    and accept each record, and see each result, on the same clock edge."""
+    vec = make_vectors("small_s1", SMALL, seed=1, extra_depth=True)
+    _run(f"b2b_obs_{sim}", SMALL, sim, vec, "ready", observed=tmp_path / "cocotb.json")
+    xml = run_replay(vec, sim, f"file_{sim}", tmp_path, env={"SNN_OBSERVED": str(tmp_path / "file.json")})
+    assert results(xml) == (1, 0)
+    by_cocotb = json.loads((tmp_path / "cocotb.json").read_text())
+    by_file = json.loads((tmp_path / "file.json").read_text())
+    n_records = sum(1 for what, _ in driver_plan(read_vectors(vec)) if what == "rec")
+    assert len(by_cocotb["accept_edges"]) == n_records
+    assert by_file == by_cocotb
+
+
+def test_replay_reports_the_first_mismatch():
+    """`make sim`'s replay against a golden result with one wrong field: not bit-exact, and the
+    message names the epoch and the field."""
+    cfg = SMALL
+    st = synthetic_stream(cfg, 3, SyntheticParams(duration_us=4 * cfg.epoch_us, cnn_period_us=2000,
+                                                    cnn_latency_us=1000))
+    result = golden_run(st.records, st.depth_maps, cfg)
+    result.epochs["n_spikes_v"][2] += 1
+    vec = write_vectors(BUILD / "vectors" / "small_s3_wrong", cfg, st.records, st.depth_maps, result,
+                        meta={"source": "verif/snn_top", "seed": 3})
+    res = replay_vectors(vec, sim="icarus")
+    assert res["bit_exact"] is False
+    assert f"epoch {int(result.epochs['epoch'][2])}: n_spikes_v" in res["first_mismatch"]
 
 
 def test_small_idle_backpressure_icarus():
