@@ -13,7 +13,6 @@ from __future__ import annotations
 
 import argparse
 import csv
-import hashlib
 import itertools
 import json
 import os
@@ -62,11 +61,11 @@ def point_inputs(p: dict[str, Any]) -> str:
     """
     from pymodel.app.closed_loop import PURSUITS, fusion_hold_for
     from pymodel.app.presets import preset_overrides
-    from pymodel.cnn.detector import weights_path
+    from pymodel.cnn.detector import weights_digest, weights_path
     from pymodel.cnn.latency import fpga_latency_ms
     from pymodel.config import SnnConfig
 
-    weights = hashlib.sha256(weights_path(p["cnn_variant"]).read_bytes()).hexdigest()[:16]
+    weights = weights_digest(weights_path(p["cnn_variant"]))  # the tensors: re-shipping keeps points
     preset = preset_overrides(p.get("preset", "authors"))
     cfg = SnnConfig(epoch_us=p["epoch_us"], **dict(preset))
     hold = fusion_hold_for(cfg, int(round(fpga_latency_ms(p["cnn_variant"]) * 1000)))

@@ -11,6 +11,7 @@ function the training data went through), so boxes come back in the caller's fra
 
 from __future__ import annotations
 
+import hashlib
 import os
 from pathlib import Path
 from typing import Any, NamedTuple
@@ -129,6 +130,18 @@ class Detector:
 
 def weights_path(variant: str) -> Path:
     return WEIGHTS_DIR / f"{variant}.pt"
+
+
+def weights_digest(path: str | os.PathLike) -> str:
+    """A hash of a checkpoint's tensors only (names, dtypes, shapes, values), so that re-measured
+    metadata (the CPU latency, the machine) leaves it unchanged while any retraining changes it."""
+    state = torch.load(Path(path), map_location="cpu", weights_only=True)["state_dict"]
+    h = hashlib.sha256()
+    for name in sorted(state):
+        t = state[name].contiguous()
+        h.update(f"{name}:{t.dtype}:{tuple(t.shape)}:".encode())
+        h.update(t.numpy().tobytes())
+    return h.hexdigest()[:16]
 
 
 def save_weights(path: str | os.PathLike, variant: str, model: torch.nn.Module, meta: dict[str, Any]) -> None:

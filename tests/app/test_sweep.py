@@ -18,6 +18,26 @@ def _store(out: Path, row: dict) -> None:
     (out / "points" / f"{sweep.point_key(POINT)}.json").write_text(json.dumps(row))
 
 
+def test_weights_digest_sees_tensors_not_metadata(tmp_path: Path) -> None:
+    """Re-shipping a checkpoint re-measures its metadata: its sweep points stay valid. A changed
+    tensor makes them stale."""
+    import torch
+
+    from pymodel.cnn.detector import save_weights, weights_digest
+    from pymodel.cnn.models import build_model
+
+    torch.manual_seed(0)
+    model = build_model("squeezenet_yolo")
+    save_weights(tmp_path / "a.pt", "squeezenet_yolo", model, {"cpu_ms": 5.0})
+    save_weights(tmp_path / "b.pt", "squeezenet_yolo", model, {"cpu_ms": 6.3, "machine": "other"})
+    assert (tmp_path / "a.pt").read_bytes() != (tmp_path / "b.pt").read_bytes()
+    assert weights_digest(tmp_path / "a.pt") == weights_digest(tmp_path / "b.pt")
+    with torch.no_grad():
+        model.head.bias[1] += 1e-3
+    save_weights(tmp_path / "c.pt", "squeezenet_yolo", model, {"cpu_ms": 5.0})
+    assert weights_digest(tmp_path / "c.pt") != weights_digest(tmp_path / "a.pt")
+
+
 def test_point_with_same_inputs_is_reused(tmp_path: Path) -> None:
     inputs = sweep.point_inputs(POINT)
     _store(tmp_path, {**POINT, "fused_hit_rate": 0.5, "inputs": inputs})
