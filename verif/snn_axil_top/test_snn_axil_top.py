@@ -21,7 +21,7 @@ from pymodel import regmap
 from pymodel.config import SnnConfig
 from pymodel.snn.event_model import run as golden_run
 from pymodel.snn.synthetic import SyntheticParams, synthetic_stream
-from verif.common.cocotb_run import BUILD, failure_messages
+from verif.common.cocotb_run import failure_messages
 from verif.common.rtl_sim import CORE_FILES, results, run_tb
 from verif.snn_top.test_snn_top import make_vectors
 
@@ -124,19 +124,17 @@ def test_without_the_register_writes_the_run_fails():
         "SNN_VECTORS_DEFAULT": str(vec_default),
         "SNN_SKIP_CONFIG": "1",
     }
-    with pytest.raises(SystemExit):
-        run_tb(
-            block="snn_axil_top",
-            toplevel="snn_axil_top",
-            tb_module="tb_snn_axil_top",
-            tb_dir=TB_DIR,
-            cfg=SMALL,
-            sim="icarus",
-            run_tag="skip_config",
-            rtl_files=FILES,
-            env=env,
-        )
-    xml = next((BUILD / "snn_axil_top").glob("cfg_*/icarus_*/run_skip_config/results.xml"))
+    xml = run_tb(  # a failed cocotb test: run_tb returns its results (see rtl_sim.run_tb)
+        block="snn_axil_top",
+        toplevel="snn_axil_top",
+        tb_module="tb_snn_axil_top",
+        tb_dir=TB_DIR,
+        cfg=SMALL,
+        sim="icarus",
+        run_tag="skip_config",
+        rtl_files=FILES,
+        env=env,
+    )
     assert results(xml) == (3, 1)
     failed = [
         tc.get("name") for tc in ET.parse(xml).getroot().iter("testcase") if tc.find("failure") is not None
