@@ -15,14 +15,12 @@ import os
 import time
 
 import cocotb
-from cocotb.clock import Clock
 from cocotb.triggers import RisingEdge, with_timeout
 
 from pymodel.snn import fifo_model
 from pymodel.snn.vectors import read_vectors
-from verif.common.cfg_ports import drive_cfg_ports
 from verif.common.snn_io import read_replay_log
-from verif.snn_top.tb_snn_top import Observed, check_observed, replay_timeout
+from verif.snn_top.tb_snn_top import Observed, _reset, _wait_init, check_observed, replay_timeout
 
 
 @cocotb.test()
@@ -30,16 +28,8 @@ async def replay_from_file(dut):
     vec = read_vectors(os.environ["SNN_VECTORS"])
     cfg = vec.config
     core = dut  # the harness brings snn_top's status out as ports
-    cocotb.start_soon(Clock(dut.clk, 10, unit="ns").start())
-    dut.go.value = 0
-    dut.st_clear.value = 0
-    drive_cfg_ports(dut, cfg)
-    dut.rst.value = 1
-    for _ in range(3):
-        await RisingEdge(dut.clk)
-    dut.rst.value = 0
-    while not int(core.st_init_done.value):
-        await RisingEdge(dut.clk)
+    await _reset(dut, cfg)
+    await _wait_init(dut, cfg)
     assert int(core.st_block_rows.value) == fifo_model.geometry(cfg)["br"], "BR of RTL and model differ"
     assert int(core.st_block_cols.value) == fifo_model.geometry(cfg)["bc"], "BC of RTL and model differ"
 

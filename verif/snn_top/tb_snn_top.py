@@ -169,12 +169,13 @@ class ResultMonitor:
 
 
 async def _reset(dut, cfg) -> None:
-    """Clock, idle inputs, the cfg_* ports of a bare snn_top from `cfg`, 3 clocks of reset."""
+    """Clock, idle inputs (those `dut` has), the cfg_* ports of a bare snn_top (or of the replay
+    harness) from `cfg`, 3 clocks of reset."""
     cocotb.start_soon(Clock(dut.clk, 10, unit="ns").start())
-    for name in ("s_rec_valid", "s_rec_data", "dw_valid", "dw_row", "dw_cblk", "dw_codes", "m_res_ready"):
-        getattr(dut, name).value = 0
-    if hasattr(dut, "st_clear"):
-        dut.st_clear.value = 0
+    for name in ("s_rec_valid", "s_rec_data", "dw_valid", "dw_row", "dw_cblk", "dw_codes", "m_res_ready",
+                 "st_clear", "go"):
+        if hasattr(dut, name):
+            getattr(dut, name).value = 0
     drive_cfg_ports(dut, cfg)
     dut.rst.value = 1
     for _ in range(3):
