@@ -28,6 +28,9 @@ REPLAY_FILES = (*CORE_FILES, str(TB_DIR / "snn_replay_tb.v"))
 def run_replay(vec_dir: str | Path, sim: str, run_tag: str, work: Path, env: dict[str, str] | None = None) -> Path:
     """Write the item file of `vec_dir` into `work`, run tb_snn_replay on it; returns the results XML."""
     vec = read_vectors(vec_dir)
+    if vec.arrival is not None:
+        raise ValueError(f"{vec_dir}: arrival.bin asks for a clock-exact sensor replay, which the harness "
+                         "does not do (verif/snn_top/tb_snn_top.py does)")
     plan, log = work / "plan.hex", work / "replay.log"
     write_replay_plan(vec, plan)
     return run_tb(block=REPLAY_BLOCK, toplevel="snn_replay_tb", tb_module="tb_snn_replay", tb_dir=TB_DIR,

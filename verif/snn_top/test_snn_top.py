@@ -109,6 +109,13 @@ def test_replay_reports_the_first_mismatch():
     assert f"epoch {int(result.epochs['epoch'][2])}: n_spikes_v" in res["first_mismatch"]
 
 
+def test_replay_harness_refuses_a_sensor_replay(tmp_path):
+    """Vectors with arrival.bin need the clock-exact cocotb replay; the harness says so, naming the file."""
+    vec = make_vectors("drop_s6", SMALL_FIFO, seed=6, epochs=6, arrival_gap=3)
+    with pytest.raises(ValueError, match="arrival.bin"):
+        run_replay(vec, "icarus", "refuse", tmp_path)
+
+
 def test_small_idle_backpressure_icarus():
     vec = make_vectors("small_s2", SMALL, seed=2, epochs=6)
     _run("idle_icarus", SMALL, "icarus", vec, "idle")
