@@ -37,6 +37,9 @@ def _tool_env() -> None:
         os.environ["MAKEFLAGS"] = (os.environ.get("MAKEFLAGS", "") + " CFG_CXXFLAGS_PCH_I=-include").strip()
 
 
+REPLAY_CFLAGS = "-O2"  # C++ optimisation of the ports-only (replay) Verilator models
+
+
 class PortsOnlyVerilator(Verilator):
     """cocotb's Verilator runner without --public-flat-rw: VPI sees the top-level ports only, and
     Verilator may optimise everything inside (the flag made the snn_top model several times slower).
@@ -71,17 +74,21 @@ def run_tb(
         sys.path.insert(0, str(tb_dir))
     base = BUILD / block / cfg_tag(cfg)
     inc = include_dir(block, cfg)
-    # the build directory is keyed by the RTL's content too: a changed file means a fresh build
+    ports_only = ports_only and sim == "verilator"  # Icarus has no such flag to leave out
+    build_args: list[str] = []
+    if sim == "verilator":
+        build_args = [str(LINT_WAIVERS), "-Wno-fatal", "--x-assign", "fast", "--x-initial", "fast"]
+        if ports_only:  # a long-replay model: worth a slower C++ compile (-Os is Verilator's default)
+            build_args += ["-CFLAGS", REPLAY_CFLAGS]
+    # the build directory is keyed by the RTL's content and the flags: a change means a fresh build
     digest = hashlib.sha1()
     for f in sorted(rtl_files) + ["snn_geometry.vh"]:
         digest.update((RTL / f).read_bytes())
     digest.update(repr(sorted((parameters or {}).items())).encode())
-    build_dir = base / f"{sim}{'_ports' if ports_only and sim == 'verilator' else ''}_{digest.hexdigest()[:8]}"
+    digest.update(repr(build_args[1:]).encode())  # (the waiver file's path differs between clones)
+    build_dir = base / f"{sim}{'_ports' if ports_only else ''}_{digest.hexdigest()[:8]}"
     build_dir.mkdir(parents=True, exist_ok=True)
-    build_args: list[str] = []
-    if sim == "verilator":
-        build_args = [str(LINT_WAIVERS), "-Wno-fatal", "--x-assign", "fast", "--x-initial", "fast"]
-    runner = PortsOnlyVerilator() if ports_only and sim == "verilator" else get_runner(sim)
+    runner = PortsOnlyVerilator() if ports_only else get_runner(sim)
     with open(base / f".{sim}.lock", "w") as lock:
         fcntl.flock(lock, fcntl.LOCK_EX)
         runner.build(

@@ -28,7 +28,7 @@ async def replay_from_file(dut):
     vec = read_vectors(os.environ["SNN_VECTORS"])
     cfg = vec.config
     core = dut  # the harness brings snn_top's status out as ports
-    await _reset(dut, cfg)
+    await _reset(dut, cfg, clock_impl="gpi")
     await _wait_init(dut, cfg)
     assert int(core.st_block_rows.value) == fifo_model.geometry(cfg)["br"], "BR of RTL and model differ"
     assert int(core.st_block_cols.value) == fifo_model.geometry(cfg)["bc"], "BC of RTL and model differ"

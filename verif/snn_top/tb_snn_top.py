@@ -168,10 +168,15 @@ class ResultMonitor:
             self._ready = r
 
 
-async def _reset(dut, cfg) -> None:
+async def _reset(dut, cfg, clock_impl: str = "py") -> None:
     """Clock, idle inputs (those `dut` has), the cfg_* ports of a bare snn_top (or of the replay
-    harness) from `cfg`, 3 clocks of reset."""
-    cocotb.start_soon(Clock(dut.clk, 10, unit="ns").start())
+    harness) from `cfg`, 3 clocks of reset.
+
+    `clock_impl` "gpi" toggles the clock in cocotb's C++ layer instead of a Python task: several
+    times faster, but cocotb then needs inertial writes to be race-free, so it is for the replay
+    harness, whose test writes only rst and go (test_file_source_equals_cocotb_driver checks that
+    its edges equal the driver's), not for the driver, which writes on every clock."""
+    cocotb.start_soon(Clock(dut.clk, 10, unit="ns", impl=clock_impl).start())
     for name in ("s_rec_valid", "s_rec_data", "dw_valid", "dw_row", "dw_cblk", "dw_codes", "m_res_ready",
                  "st_clear", "go"):
         if hasattr(dut, name):
