@@ -154,13 +154,19 @@ def main(args: argparse.Namespace) -> int:
             print(f"{failed} points failed; rerun to retry them", file=sys.stderr)
     found = (finished_row(p, out, inputs[point_key(p)]) for p in sorted(points, key=point_key))
     rows = [r for r in found if r is not None]
-    write_tables(out, rows, args)
+    write_tables(out, rows, sweep_command(sys.argv[2:]))
     plot_sweep(out, rows)
     print((out / "sweep.md").read_text())
     return 0 if len(rows) == len(points) else 1
 
 
-def write_tables(out: Path, rows: list[dict[str, Any]], args: argparse.Namespace) -> None:
+def sweep_command(argv: list[str]) -> str:
+    """How this sweep was started, for the table's header (``make sweep`` when run without options)."""
+    return " ".join(["python -m pymodel sweep", *argv]) if argv else "make sweep"
+
+
+def write_tables(out: Path, rows: list[dict[str, Any]], command: str) -> None:
+    """``sweep.csv`` and ``sweep.md`` (headed by ``command``) of ``rows``, sorted by grid axes."""
     rows = sorted(rows, key=lambda r: (r["scenario"], r["seed"], r["epoch_us"], r["cnn_variant"]))
     with open(out / "sweep.csv.tmp", "w", newline="") as f:
         w = csv.DictWriter(f, fieldnames=COLUMNS, extrasaction="ignore")
@@ -169,8 +175,7 @@ def write_tables(out: Path, rows: list[dict[str, Any]], args: argparse.Namespace
     os.replace(out / "sweep.csv.tmp", out / "sweep.csv")
     from pymodel.app.reports import markdown_table
 
-    cmd = " ".join(["python -m pymodel sweep", *sys.argv[2:]]) if len(sys.argv) > 1 else "make sweep"
-    (out / "sweep.md.tmp").write_text(f"Command: `{cmd}`\n\n{markdown_table(rows, list(COLUMNS))}\n")
+    (out / "sweep.md.tmp").write_text(f"Command: `{command}`\n\n{markdown_table(rows, list(COLUMNS))}\n")
     os.replace(out / "sweep.md.tmp", out / "sweep.md")
 
 

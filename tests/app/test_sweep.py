@@ -90,9 +90,10 @@ def test_pursuit_is_part_of_key_and_inputs(monkeypatch) -> None:
 
 def test_tables_hold_every_row_and_column(tmp_path: Path) -> None:
     row = {**POINT, "pursuit": "authors", "cnn_latency_ms": 1.064, "fused_hit_rate": 0.98765, "snn_hit_rate": None}
-    sweep.write_tables(tmp_path, [row, {**row, "seed": 1}], None)
+    sweep.write_tables(tmp_path, [row, {**row, "seed": 1}], sweep.sweep_command(["--seeds", "0,1"]))
     md = (tmp_path / "sweep.md").read_text().splitlines()
-    assert md[0].startswith("Command: `") and md[2] == "| " + " | ".join(sweep.COLUMNS) + " |"
+    assert md[0] == "Command: `python -m pymodel sweep --seeds 0,1`" and md[2] == "| " + " | ".join(sweep.COLUMNS) + " |"
     assert len(md) == 6 and "| 0.988 |" in md[4] and "| n/a |" in md[4]  # floats to 3 digits, missing as n/a
     with open(tmp_path / "sweep.csv") as f:
         assert len(f.read().splitlines()) == 3
+    assert sweep.sweep_command([]) == "make sweep"
