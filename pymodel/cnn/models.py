@@ -181,7 +181,7 @@ VARIANTS: dict[str, VariantSpec] = {
         VariantSpec("squeezenet_yolo", "SqueezeNet fire modules + single-shot YOLO-style grid head",
                     SqueezeNetYolo, (192, 256)),
         VariantSpec("googlenet_yolo", "GoogLeNet inception modules + single-shot YOLO-style grid head",
-                    GoogLeNetYolo, (240, 320)),
+                    GoogLeNetYolo, (336, 448)),
         VariantSpec("resnet_retina", "ResNet basic blocks + RetinaNet-style heavy head (two towers)",
                     ResNetRetina, (480, 640)),
     )
