@@ -172,8 +172,8 @@ async def _reset(dut, cfg, clock_impl: str = "py") -> None:
     """Clock, idle inputs (those `dut` has), the cfg_* ports of a bare snn_top (or of the replay
     harness) from `cfg`, 3 clocks of reset.
 
-    `clock_impl` "gpi" toggles the clock in cocotb's C++ layer instead of a Python task: several
-    times faster, but cocotb then needs inertial writes to be race-free, so it is for the replay
+    `clock_impl` "gpi" toggles the clock in cocotb's C++ layer instead of a Python task: no Python
+    per clock, but cocotb then needs inertial writes to be race-free, so it is for the replay
     harness, whose test writes only rst and go (test_file_source_equals_cocotb_driver checks that
     its edges equal the driver's), not for the driver, which writes on every clock."""
     cocotb.start_soon(Clock(dut.clk, 10, unit="ns", impl=clock_impl).start())
