@@ -8,8 +8,9 @@
   (a no-detection result is not held over), so the comparison with the fused output is not made
   easier by a stricter threshold.
 - Frame background subtraction (non-selective, the ViBe family the paper compares with): OpenCV's
-  MOG2 subtractor on the frame camera, the centroid of the largest foreground blob, available after
-  the measured CPU time.
+  MOG2 subtractor on the frame camera, the centroid of the largest foreground blob, available at the
+  frame's own time: no latency, a bound in the baseline's favour that repeats run to run (its
+  measured CPU time per frame is reported, but depends on the machine's load).
 - authors_compat: the authors' configuration of layers 1-4 and the fusion (SnnConfig's defaults on
   the run's sensor: `sensor_config`, with the fused run's CNN-latency hold: the hold is ours, not
   the authors') replayed on the same record stream.
@@ -78,7 +79,8 @@ def cnn_only(frames, detector, latency_us: int, t_query: np.ndarray, cache: dict
 
 
 def background_subtraction(frames, t_query: np.ndarray, min_area_px: int = 4) -> tuple[Track, float]:
-    """MOG2 foreground, largest blob centroid; returns the track and the CPU ms per frame."""
+    """MOG2 foreground, largest blob centroid at each frame's time; returns the track and the CPU ms
+    per frame (measured, reported only: using it as the latency made the track vary with the load)."""
     import cv2
 
     sub = cv2.createBackgroundSubtractorMOG2(history=30, varThreshold=16, detectShadows=False)
@@ -101,7 +103,7 @@ def background_subtraction(frames, t_query: np.ndarray, min_area_px: int = 4) ->
             out_v.append(False)
             out_x.append(0.0)
             out_y.append(0.0)
-        out_t.append(t + int(dt * 1e6))
+        out_t.append(t)
     track = held(np.asarray(out_t), np.asarray(out_v), np.asarray(out_x), np.asarray(out_y), t_query)
     return track, 1e3 * float(np.mean(cpu)) if cpu else float("nan")
 
