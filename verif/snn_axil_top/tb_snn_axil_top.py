@@ -31,7 +31,13 @@ from pymodel import regmap
 from pymodel.config import SnnConfig
 from pymodel.snn.vectors import read_vectors
 from verif.common.snn_io import compare_epoch
-from verif.snn_top.tb_snn_top import RecordDriver, ResultMonitor, _reset, _wait_init, stream_and_check
+from verif.snn_top.tb_snn_top import (
+    RecordDriver,
+    ResultMonitor,
+    reset_snn_top,
+    stream_and_check,
+    wait_init_done,
+)
 
 OKAY, SLVERR = AxiResp.OKAY, AxiResp.SLVERR
 
@@ -87,9 +93,9 @@ class Regs:
 
 
 async def _start(dut, cfg: SnnConfig) -> Regs:
-    await _reset(dut, cfg)
+    await reset_snn_top(dut, cfg)
     regs = Regs(dut, cfg)
-    await _wait_init(dut, cfg)
+    await wait_init_done(dut)
     return regs
 
 
@@ -174,7 +180,7 @@ async def registers(dut):
         errors.append("a refused write while APPLY pending changed HOLD_COUNT")
     # SOFT_RESET loads the shadow set, clears the pending APPLY and restarts the core
     await regs.soft_reset()
-    await _wait_init(dut, cfg)
+    await wait_init_done(dut)
     if await regs.get("CTRL") != 0:
         errors.append("CTRL not 0 after SOFT_RESET")
     for name, value in written.items():

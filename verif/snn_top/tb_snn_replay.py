@@ -20,7 +20,7 @@ from cocotb.triggers import RisingEdge, with_timeout
 from pymodel.snn import fifo_model
 from pymodel.snn.vectors import read_vectors
 from verif.common.snn_io import read_replay_log
-from verif.snn_top.tb_snn_top import Observed, _reset, _wait_init, check_observed, replay_timeout
+from verif.snn_top.tb_snn_top import Observed, check_observed, replay_timeout, reset_snn_top, wait_init_done
 
 
 @cocotb.test()
@@ -28,8 +28,8 @@ async def replay_from_file(dut):
     vec = read_vectors(os.environ["SNN_VECTORS"])
     cfg = vec.config
     core = dut  # the harness brings snn_top's status out as ports
-    await _reset(dut, cfg, clock_impl="gpi")
-    await _wait_init(dut, cfg)
+    await reset_snn_top(dut, cfg, clock_impl="gpi")
+    await wait_init_done(dut)
     assert int(core.st_block_rows.value) == fifo_model.geometry(cfg)["br"], "BR of RTL and model differ"
     assert int(core.st_block_cols.value) == fifo_model.geometry(cfg)["bc"], "BC of RTL and model differ"
 

@@ -168,7 +168,7 @@ class ResultMonitor:
             self._ready = r
 
 
-async def _reset(dut, cfg, clock_impl: str = "py") -> None:
+async def reset_snn_top(dut, cfg, clock_impl: str = "py") -> None:
     """Clock, idle inputs (those `dut` has), the cfg_* ports of a bare snn_top (or of the replay
     harness) from `cfg`, 3 clocks of reset.
 
@@ -188,7 +188,7 @@ async def _reset(dut, cfg, clock_impl: str = "py") -> None:
     dut.rst.value = 0
 
 
-async def _wait_init(dut, cfg) -> int:
+async def wait_init_done(dut) -> int:
     n = 0
     while not int(dut.st_init_done.value):
         await RisingEdge(dut.clk)
@@ -199,7 +199,7 @@ async def _wait_init(dut, cfg) -> int:
 @cocotb.test()
 async def run_vectors(dut):
     vec = read_vectors(os.environ["SNN_VECTORS"])
-    await _reset(dut, vec.config)
+    await reset_snn_top(dut, vec.config)
     await stream_and_check(dut, dut, vec)
 
 
@@ -213,7 +213,7 @@ async def stream_and_check(dut, core, vec) -> None:
     mode = os.environ.get("SNN_MODE", "ready")
     seed = int(os.environ.get("SNN_SEED", "0"))
     rng = random.Random(seed)
-    init = await _wait_init(dut, cfg)
+    init = await wait_init_done(dut)
     assert int(core.st_block_rows.value) == fifo_model.geometry(cfg)["br"], "BR of RTL and model differ"
     assert int(core.st_block_cols.value) == fifo_model.geometry(cfg)["bc"], "BC of RTL and model differ"
     dut._log.info("init clear took %d edges (model %d)", init, fifo_model.init_cycles(cfg))
