@@ -27,7 +27,7 @@ def _eval(args: argparse.Namespace) -> int:
     det = load_detector(args.variant, args.weights)
     frames, boxes, dropped = load_set(Path(args.data), det.input_hw, progress=not args.quiet)
     res = evaluate(det.model, frames, boxes, args.score_threshold, by_size=args.by_size,
-                   px_scale=FRAME_W / frames.shape[2], by_edge=args.by_edge)
+                   px_scale=FRAME_W / frames.shape[2], by_edge=args.by_edge, by_score=args.by_score)
     res["dropped_annotations"] = dropped
     print(json.dumps(res, indent=1))
     return 0
@@ -101,6 +101,8 @@ def add_parser(subparsers) -> None:
     e.add_argument("--by-size", action="store_true", help="also AP50 / hit rate per prey-size bin")
     e.add_argument("--by-edge", action="store_true",
                    help="also AP50 / hit rate of prey cut by the frame edge and of prey inside it")
+    e.add_argument("--by-score", action="store_true",
+                   help="also how often the top box is right (centre in a true box) per bin of its score")
     e.add_argument("--quiet", action="store_true")
     e.set_defaults(func=_run(_eval))
 

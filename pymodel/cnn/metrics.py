@@ -147,3 +147,33 @@ def by_frame_edge(gts: list[np.ndarray], dets: list[np.ndarray], score_threshold
     return [{"prey": where, **_subset_scores(gts, dets, [i for i, g in enumerate(gts) if len(g) and cut(g) == want],
                                               score_threshold)}
             for where, want in (("frame edge", True), ("inside", False))]
+
+
+SCORE_BIN_EDGES = (0.0, 0.15, 0.2, 0.3, 0.4, 0.5, 0.6, 0.8, 1.0)
+
+
+def by_top1_score(gts: list[np.ndarray], dets: list[np.ndarray],
+                  edges: tuple[float, ...] = SCORE_BIN_EDGES) -> list[dict]:
+    """How often the top box is right, per bin of its score: the calibration a consumer of top-1
+    boxes (the fusion's threshold, the pursuit's track acquisition) reads its thresholds from.
+
+    Every frame with a box goes to the bin [lo, hi) of its top box's score (the last bin includes
+    1.0); the box is right when its centre lies inside a ground-truth box, so a top box on a frame
+    without a prey is wrong. ``precision`` is NaN for an empty bin.
+    """
+    rows = []
+    tops = []
+    for g, d in zip(gts, dets, strict=True):
+        g = np.asarray(g, np.float64).reshape(-1, 4)
+        d = np.asarray(d, np.float64).reshape(-1, 5)
+        if len(d) == 0:
+            continue
+        top = d[int(np.argmax(d[:, 4]))]
+        right = bool(np.any((np.abs(top[0] - g[:, 0]) <= g[:, 2] / 2) & (np.abs(top[1] - g[:, 1]) <= g[:, 3] / 2)))
+        tops.append((float(top[4]), right, len(g) > 0))
+    for i, (lo, hi) in enumerate(zip(edges[:-1], edges[1:])):
+        last = i == len(edges) - 2
+        sel = [t for t in tops if lo <= t[0] < hi or (last and t[0] == hi)]
+        rows.append({"score": [lo, hi], "n_frames": len(sel), "n_with_prey": sum(t[2] for t in sel),
+                     "precision": sum(t[1] for t in sel) / len(sel) if sel else float("nan")})
+    return rows

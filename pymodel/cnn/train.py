@@ -45,7 +45,7 @@ from tqdm import tqdm
 
 from pymodel.cnn.boxes import decode, detection_loss, encode_targets, iou_cxcywh
 from pymodel.cnn.detector import MEAN, STD
-from pymodel.cnn.metrics import average_precision, by_frame_edge, by_prey_size, top1_stats
+from pymodel.cnn.metrics import average_precision, by_frame_edge, by_prey_size, by_top1_score, top1_stats
 from pymodel.cnn.models import STRIDE, VARIANTS, build_model
 
 
@@ -285,18 +285,21 @@ def predict(model: torch.nn.Module, images: np.ndarray, min_score: float = 0.01,
 
 def evaluate(model: torch.nn.Module, images: np.ndarray, boxes: list[np.ndarray],
              score_threshold: float = 0.15, by_size: bool = False, px_scale: float = 1.0,
-             by_edge: bool = False) -> dict[str, Any]:
+             by_edge: bool = False, by_score: bool = False) -> dict[str, Any]:
     """AP50, top-1 hit / miss / false-alarm rates on a set (boxes in input pixels).
 
     ``by_size`` adds the same per prey-size bin (``metrics.by_prey_size``; ``px_scale`` turns input
     pixels into the camera frame's, where the bins are defined) under ``"by_size"``; ``by_edge``
-    adds them for prey cut by the frame edge and prey inside it (``metrics.by_frame_edge``).
+    adds them for prey cut by the frame edge and prey inside it (``metrics.by_frame_edge``);
+    ``by_score`` adds how often the top box is right per score bin (``metrics.by_top1_score``).
     """
     dets = predict(model, images)
     st = top1_stats(boxes, dets, score_threshold)
     extra: dict[str, Any] = {"by_size": by_prey_size(boxes, dets, score_threshold, px_scale)} if by_size else {}
     if by_edge:
         extra["by_edge"] = by_frame_edge(boxes, dets, score_threshold, (images.shape[2], images.shape[1]), 1.0 / px_scale)
+    if by_score:
+        extra["by_score"] = by_top1_score(boxes, dets)
     return {
         "ap50": average_precision(boxes, dets, 0.5),
         "hit_rate": st.hit_rate,

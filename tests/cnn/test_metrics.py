@@ -7,7 +7,7 @@ import math
 import numpy as np
 import pytest
 
-from pymodel.cnn.metrics import average_precision, by_frame_edge, by_prey_size, top1_stats
+from pymodel.cnn.metrics import average_precision, by_frame_edge, by_prey_size, by_top1_score, top1_stats
 
 GT = [np.array([[50.0, 50.0, 20.0, 20.0]]), np.array([[100.0, 80.0, 30.0, 30.0]]), np.zeros((0, 4))]
 
@@ -69,3 +69,14 @@ def test_by_frame_edge_splits_prey_cut_by_the_border_from_prey_inside():
     # a 1 px margin: x 115 is 5 px from the edge, so both prey count as inside
     assert [r["n_frames"] for r in by_frame_edge(GT, dets, 0.15, (120.0, 100.0))] == [0, 2]
 
+
+
+def test_by_top1_score_bins_the_top_box_and_counts_it_right_only_inside_a_true_box():
+    dets = [np.array([[55, 45, 4, 4, 0.45], [200, 200, 20, 20, 0.9]]),  # top box (0.9) off the prey: wrong
+            np.array([[100, 80, 30, 30, 0.45]]),  # right
+            np.array([[10, 10, 5, 5, 1.0]])]  # no prey: wrong, in the last bin although its score is 1.0
+    rows = by_top1_score(GT, dets, edges=(0.0, 0.4, 0.5, 1.0))
+    assert [r["score"] for r in rows] == [[0.0, 0.4], [0.4, 0.5], [0.5, 1.0]]
+    assert [r["n_frames"] for r in rows] == [0, 1, 2] and [r["n_with_prey"] for r in rows] == [0, 1, 1]
+    assert math.isnan(rows[0]["precision"]) and rows[1]["precision"] == 1.0 and rows[2]["precision"] == 0.0
+    assert sum(r["n_frames"] for r in by_top1_score(GT, [np.zeros((0, 5))] * 3)) == 0  # no box: no bin
