@@ -13,6 +13,7 @@ from __future__ import annotations
 import argparse
 import sys
 import time
+from dataclasses import asdict
 from pathlib import Path
 from typing import Any
 
@@ -97,6 +98,7 @@ def run_and_report(scenario, name: str, args: argparse.Namespace, out: Path) -> 
     from pymodel.app.presets import DEFAULT_PRESET, preset_overrides
     from pymodel.app.report import evaluate, plot_all, write_json_atomic, write_video
     from pymodel.app.rtl_check import check_against_rtl, fifo_drops
+    from pymodel.app.target_track import TrackGains
     from pymodel.cnn import load_detector
 
     t0 = time.perf_counter()
@@ -128,6 +130,7 @@ def run_and_report(scenario, name: str, args: argparse.Namespace, out: Path) -> 
         "cruise_speed_mps": settings.cruise_speed_mps,
         "pursuit": {"mode": pursuit, "standoff_m": settings.standoff_m,
                     "speed_slew_mps2": settings.speed_slew_mps2, "target_track": settings.target_track,
+                    "track_gains": asdict(TrackGains()) if settings.target_track else None,
                     "track": log.stats["track"]},
         "snn_config": log.snn_cfg.to_dict(),
         **metrics,

@@ -18,6 +18,7 @@ import json
 import os
 import sys
 import time
+from dataclasses import asdict
 from pathlib import Path
 from typing import Any
 
@@ -53,12 +54,13 @@ def point_key(p: dict[str, Any]) -> str:
 
 def point_inputs(p: dict[str, Any]) -> str:
     """What a point's result depends on beyond its key: the CNN weights, the preset's values, the
-    pursuit's settings and the fusion hold the closed loop derives from the CNN latency
+    pursuit's settings (with the target track's gains) and the fusion hold the closed loop derives from the CNN latency
     (`closed_loop.fusion_hold_for`).
 
     A finished point whose recorded inputs differ (retrained weights, a changed preset) is stale
     and runs again, so a resumed sweep never mixes results of two models.
     """
+    from pymodel.app import target_track
     from pymodel.app.closed_loop import PURSUITS, fusion_hold_for
     from pymodel.app.presets import preset_overrides
     from pymodel.cnn.detector import weights_digest, weights_path
@@ -71,7 +73,11 @@ def point_inputs(p: dict[str, Any]) -> str:
     hold = fusion_hold_for(cfg, int(round(fpga_latency_ms(p["cnn_variant"]) * 1000)))
     inputs = f"weights:{weights} preset:{json.dumps(preset)} hold:{hold}"
     pursuit = p.get("pursuit", "authors")  # the authors' pursuit keeps the inputs of older points
-    return inputs + f" pursuit:{json.dumps(PURSUITS[pursuit], sort_keys=True)}" if pursuit != "authors" else inputs
+    if pursuit != "authors":
+        inputs += f" pursuit:{json.dumps(PURSUITS[pursuit], sort_keys=True)}"
+    if PURSUITS[pursuit].get("target_track"):
+        inputs += f" track:{json.dumps(asdict(target_track.TrackGains()), sort_keys=True)}"
+    return inputs
 
 
 def finished_row(p: dict[str, Any], out: Path, inputs: str) -> dict[str, Any] | None:

@@ -8,7 +8,9 @@ docs/closed_loop.md ran off that way). The track keeps the target's bearing inst
 
 - a track starts only on a chain of `acquire_frames` CNN fixes of distinct frames, each within
   `coast_s` and the gate of the one before (the prey is where it was a frame ago; the false alarms
-  of an empty view jump about the frame: docs/closed_loop.md);
+  of an empty view jump about the frame: docs/closed_loop.md), and each scored above
+  `acquire_score` (a static false alarm passes the chain test; a weak box is more often one than
+  the prey);
 - while it runs, a fresh fused position (CNN or SNN) is accepted only inside the gate around the
   last accepted one: `gate_rad`, widened by `gate_growth_rps` per second between their images;
 - a chain of CNN fixes outside the gate, built like an acquisition, switches the track to that
@@ -32,6 +34,9 @@ from dataclasses import dataclass, replace
 @dataclass(frozen=True)
 class TrackGains:
     acquire_frames: int = 3
+    # a chain (acquisition or switch) links only CNN fixes scored above this: where the top box of
+    # googlenet_yolo becomes more often right than wrong on its held-out frames (docs/closed_loop.md)
+    acquire_score: float = 0.4
     gate_rad: float = 0.15  # 8.6 deg: 57 px at the centre of the 640 px view
     gate_growth_rps: float = 1.0
     coast_s: float = 0.5
@@ -94,8 +99,10 @@ def track_step(g: TrackGains, s: TrackState, fix: Fix | None, t_s: float,
         s = replace(s, rejected=s.rejected + 1)
         if fix.score is None:
             return s
-    elif fix.score is None:  # an SNN position never starts a track
+    elif fix.score is None or fix.score <= g.acquire_score:  # an SNN position or a weak box never starts a track
         return replace(s, rejected=s.rejected + 1)
+    if fix.score <= g.acquire_score:  # outside the gate and weak: no evidence for a switch either
+        return s
     c = s.candidate
     if c is not None and fix.image_t_s == c.image_t_s:
         return s  # the same frame delivered again: no new evidence

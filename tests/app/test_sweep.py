@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+from dataclasses import replace
 from pathlib import Path
 
 import pytest
@@ -75,7 +76,8 @@ def test_inputs_follow_the_hold_derived_from_the_cnn_latency(monkeypatch) -> Non
 
 
 def test_pursuit_is_part_of_key_and_inputs(monkeypatch) -> None:
-    from pymodel.app import closed_loop
+    from pymodel.app import closed_loop, target_track
+    from pymodel.app.target_track import TrackGains
 
     track = {**POINT, "pursuit": "track"}
     # the authors' pursuit (the default) keeps the key and inputs of points stored before the option
@@ -84,8 +86,12 @@ def test_pursuit_is_part_of_key_and_inputs(monkeypatch) -> None:
     assert sweep.point_key(track) == sweep.point_key(POINT) + "_track"
     before = sweep.point_inputs(track)
     assert '"standoff_m": 4.5' in before
+    assert '"acquire_score": 0.4' in before and "acquire_score" not in sweep.point_inputs(POINT)
     monkeypatch.setitem(closed_loop.PURSUITS, "track", {**closed_loop.PURSUITS["track"], "standoff_m": 3.0})
     assert sweep.point_inputs(track) != before  # retuned pursuit settings: the stored point is stale
+    retuned = sweep.point_inputs(track)
+    monkeypatch.setattr(target_track, "TrackGains", lambda: replace(TrackGains(), acquire_score=0.5))
+    assert sweep.point_inputs(track) != retuned  # retuned track gains: stale too
 
 
 def test_tables_hold_every_row_and_column(tmp_path: Path) -> None:

@@ -6,7 +6,7 @@ from pymodel.app.target_track import Fix, TrackGains, TrackState, track_step
 
 W, H, F = 640, 480, 320 / math.tan(math.radians(40))
 CX, CY = (W - 1) / 2, (H - 1) / 2
-G = TrackGains()  # acquire on 3 frames, gate 0.15 rad + 1 rad/s, coast 0.5 s
+G = TrackGains()  # acquire on 3 frames scored above 0.4, gate 0.15 rad + 1 rad/s, coast 0.5 s
 
 
 def px_at(azimuth_rad: float, yaw_rad: float = 0.0) -> float:
@@ -35,7 +35,9 @@ def acquired(x=CX, t=0.1):
 def test_a_chain_of_three_cnn_frames_within_the_gate_starts_a_track():
     s = step(TrackState(), snn(CX, 0.0), 0.01)  # an SNN position never starts a track
     assert not s.active and s.candidate is None and s.rejected == 1
-    s = step(s, cnn(CX, 0.02, score=0.16), 0.03)
+    s = step(s, cnn(CX, 0.01, score=0.4), 0.02)  # a weak box (not above acquire_score): no chain
+    assert not s.active and s.candidate is None and s.rejected == 2
+    s = step(s, cnn(CX, 0.02, score=0.41), 0.03)
     assert not s.active and s.candidate_frames == 1
     s = step(s, cnn(CX, 0.02), 0.04)  # the same frame delivered again: no new evidence
     assert s.candidate_frames == 1
@@ -104,3 +106,13 @@ def test_a_chain_outside_the_gate_switches_the_track_unless_the_tracked_object_i
     assert s3.candidate_frames == 2
     s3 = step(s3, cnn(other, 0.3), 0.31)
     assert s3.active and s3.fix.x == other and s3.switches == 1 and s3.acquisitions == 1
+
+
+def test_weak_boxes_neither_build_a_switch_chain_nor_break_one_but_keep_the_track():
+    s = acquired(x=CX, t=0.1)
+    other = CX + 200
+    s = step(s, cnn(other, 0.133), 0.14)
+    s = step(s, cnn(other, 0.167, score=0.3), 0.17)  # a weak box of the other object: no evidence
+    assert s.candidate_frames == 1 and s.rejected == 2
+    s = step(s, cnn(CX + 10, 0.2, score=0.2), 0.21)  # a weak box inside the gate continues the track
+    assert s.fix.x == CX + 10 and s.accepted == 1 and s.candidate is None
