@@ -13,6 +13,9 @@ from pymodel.app.metrics import Track, summarize
 from pymodel.atomic import atomic_output, write_text
 
 METHODS = ("snn", "cnn", "fused", "vibe", "authors")
+# bump when evaluate() scores the same chase differently, so a resumed sweep reruns its points
+# (2: a MOG2 result is held from its frame's time, not after its measured CPU time)
+EVALUATION_VERSION = 2
 COLORS = {"snn": "tab:orange", "cnn": "tab:blue", "fused": "tab:green", "vibe": "tab:gray", "authors": "tab:purple"}
 
 

@@ -54,13 +54,14 @@ def point_key(p: dict[str, Any]) -> str:
 
 def point_inputs(p: dict[str, Any]) -> str:
     """What a point's result depends on beyond its key: the CNN weights, the preset's values, the
-    pursuit's settings (with the target track's gains) and the fusion hold the closed loop derives from the CNN latency
-    (`closed_loop.fusion_hold_for`).
+    fusion hold the closed loop derives from the CNN latency (`closed_loop.fusion_hold_for`), the
+    version of the evaluation (`report.EVALUATION_VERSION`) and the pursuit's settings (with the
+    target track's gains).
 
-    A finished point whose recorded inputs differ (retrained weights, a changed preset) is stale
-    and runs again, so a resumed sweep never mixes results of two models.
+    A finished point whose recorded inputs differ (retrained weights, a changed preset, another
+    scoring) is stale and runs again, so a resumed sweep never mixes results of two models.
     """
-    from pymodel.app import target_track
+    from pymodel.app import report, target_track
     from pymodel.app.closed_loop import PURSUITS, fusion_hold_for
     from pymodel.app.presets import preset_overrides
     from pymodel.cnn.detector import weights_digest, weights_path
@@ -71,7 +72,7 @@ def point_inputs(p: dict[str, Any]) -> str:
     preset = preset_overrides(p.get("preset", "authors"))
     cfg = SnnConfig(epoch_us=p["epoch_us"], **dict(preset))
     hold = fusion_hold_for(cfg, int(round(fpga_latency_ms(p["cnn_variant"]) * 1000)))
-    inputs = f"weights:{weights} preset:{json.dumps(preset)} hold:{hold}"
+    inputs = f"weights:{weights} preset:{json.dumps(preset)} hold:{hold} evaluation:{report.EVALUATION_VERSION}"
     pursuit = p.get("pursuit", "authors")  # the authors' pursuit keeps the inputs of older points
     if pursuit != "authors":
         inputs += f" pursuit:{json.dumps(PURSUITS[pursuit], sort_keys=True)}"

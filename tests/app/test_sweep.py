@@ -66,6 +66,14 @@ def test_inputs_follow_weights_and_preset() -> None:
     assert sweep.point_inputs(POINT) == sweep.point_inputs(dict(POINT))
 
 
+def test_inputs_follow_the_evaluation_version(monkeypatch) -> None:
+    from pymodel.app import report
+
+    before = sweep.point_inputs(POINT)
+    monkeypatch.setattr(report, "EVALUATION_VERSION", report.EVALUATION_VERSION + 1)
+    assert sweep.point_inputs(POINT) != before  # the same chase scored another way: the point is stale
+
+
 def test_inputs_follow_the_hold_derived_from_the_cnn_latency(monkeypatch) -> None:
     from pymodel.cnn import latency
 
