@@ -61,14 +61,6 @@ class ChaseSettings:
     progress: bool = True
 
 
-# `sim --pursuit`: "authors" (ChaseSettings' defaults) steers by every fused position with the
-# authors' speed law; "track" steers by the target track and holds a standoff range. Neither is better
-# on every scenario (docs/closed_loop.md), so the default stays the authors'
-PURSUITS: dict[str, dict[str, Any]] = {
-    "authors": {},
-    "track": {"target_track": True, "standoff_m": 4.5, "speed_slew_mps2": 4.0},
-}
-
 
 @dataclass
 class CnnCall:

@@ -21,7 +21,7 @@ accelerate (pymodel/sim/predator.py: pitch = atan((a + drag v) / g)), and a step
 tilts the rigidly mounted camera by its 30 deg limit, which moves a target near the horizon out of
 the top of the 32 deg half-height of the view. On the DEV chases that start from hover, that is how
 the prey left the view in the first 0.3 s; 1.5 m/s^2 keeps the pitch below about 16 deg at 5 m/s
-(`--pursuit track` uses 4 m/s^2 with the standoff law: closed_loop.PURSUITS, docs/closed_loop.md).
+(`--pursuit track` uses 4 m/s^2 with the standoff law: PURSUITS below, docs/closed_loop.md).
 
 A held position (no new CNN or SNN fix this epoch) is a pixel of an older image: `turned_rad`, the
 predator's own yaw since that image (the closed loop integrates the gyro), turns it back into the
@@ -32,8 +32,19 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from typing import Any
 
 from pymodel.sim.predator import Command
+
+# `sim --pursuit`, as overrides of closed_loop.ChaseSettings: "authors" (its defaults) steers by
+# every fused position with the authors' speed law; "track" steers by the target track and holds a
+# standoff range. The CLIs default to "track": on the DEV chases (seed 100) it kept the prey in view
+# 90 % of the time against 64 %, at the same mean fused hit rate (docs/closed_loop.md)
+PURSUITS: dict[str, dict[str, Any]] = {
+    "authors": {},
+    "track": {"target_track": True, "standoff_m": 4.5, "speed_slew_mps2": 4.0},
+}
+DEFAULT_PURSUIT = "track"
 
 
 @dataclass(frozen=True)

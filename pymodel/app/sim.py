@@ -17,6 +17,8 @@ from dataclasses import asdict
 from pathlib import Path
 from typing import Any
 
+from pymodel.app.pursuit import DEFAULT_PURSUIT, PURSUITS
+
 REPO = Path(__file__).resolve().parents[2]
 
 
@@ -40,9 +42,9 @@ def add_parser(sub) -> None:
                    help="SnnConfig overrides applied after the preset (e.g. cnn_score_threshold=0.4)")
     p.add_argument("--cruise-speed", type=float, default=None, metavar="MPS",
                    help="pursuit forward speed toward a far target (default: PursuitGains.v_far_mps, 5 m/s)")
-    p.add_argument("--pursuit", default="authors", choices=["authors", "track"],
-                   help="authors: every fused position steers, the authors' speed law (default); track: "
-                        "steer by the target track, hold a standoff range, slew the speed")
+    p.add_argument("--pursuit", default=DEFAULT_PURSUIT, choices=list(PURSUITS),
+                   help="track (default): steer by the target track, hold a standoff range, slew the speed; "
+                        "authors: every fused position steers, the authors' speed law")
     p.add_argument("--no-video", action="store_true")
     p.add_argument("--quiet", action="store_true", help="no progress bars")
     p.set_defaults(func=main)
@@ -94,7 +96,7 @@ def main(args: argparse.Namespace) -> int:
 
 
 def run_and_report(scenario, name: str, args: argparse.Namespace, out: Path) -> int:
-    from pymodel.app.closed_loop import DEFAULT_CNN_VARIANT, PURSUITS, ChaseSettings, run_chase
+    from pymodel.app.closed_loop import DEFAULT_CNN_VARIANT, ChaseSettings, run_chase
     from pymodel.app.presets import DEFAULT_PRESET, preset_overrides
     from pymodel.app.report import evaluate, plot_all, write_json_atomic, write_video
     from pymodel.app.rtl_check import check_against_rtl, fifo_drops
@@ -105,7 +107,7 @@ def run_and_report(scenario, name: str, args: argparse.Namespace, out: Path) -> 
     variant = args.cnn or DEFAULT_CNN_VARIANT
     preset = getattr(args, "preset", None) or DEFAULT_PRESET
     cruise = getattr(args, "cruise_speed", None)
-    pursuit = getattr(args, "pursuit", "authors")
+    pursuit = getattr(args, "pursuit", DEFAULT_PURSUIT)
     sets = _sets(args)
     overrides = tuple(sorted({**dict(preset_overrides(preset)), **sets}.items()))
     settings = ChaseSettings(width=args.width, height=args.height, epoch_us=args.epoch_us, cnn_variant=variant,

@@ -22,6 +22,8 @@ from dataclasses import asdict
 from pathlib import Path
 from typing import Any
 
+from pymodel.app.pursuit import DEFAULT_PURSUIT, PURSUITS
+
 REPO = Path(__file__).resolve().parents[2]
 COLUMNS = ("scenario", "seed", "preset", "pursuit", "epoch_us", "cnn_variant", "cnn_latency_ms", "snn_hit_rate", "cnn_hit_rate",
            "fused_hit_rate", "vibe_hit_rate", "median_err_px", "outputs_per_s", "prey_in_view_fraction")
@@ -36,8 +38,8 @@ def add_parser(sub) -> None:
     p.add_argument("--seeds", default="0", help="comma-separated seeds")
     p.add_argument("--duration", type=float, default=4.0, help="seconds per chase")
     p.add_argument("--preset", default="chase", help="closed-loop SnnConfig preset (pymodel/app/presets.py)")
-    p.add_argument("--pursuit", default="authors", choices=["authors", "track"],
-                   help="pursuit of every point (closed_loop.PURSUITS, as `sim --pursuit`)")
+    p.add_argument("--pursuit", default=DEFAULT_PURSUIT, choices=list(PURSUITS),
+                   help="pursuit of every point (pursuit.PURSUITS, as `sim --pursuit`; default %(default)s)")
     p.add_argument("--width", type=int, default=640)
     p.add_argument("--height", type=int, default=480)
     p.add_argument("--scheduler", default=os.environ.get("DASK_SCHEDULER_ADDRESS"),
@@ -62,7 +64,7 @@ def point_inputs(p: dict[str, Any]) -> str:
     scoring) is stale and runs again, so a resumed sweep never mixes results of two models.
     """
     from pymodel.app import report, target_track
-    from pymodel.app.closed_loop import PURSUITS, fusion_hold_for
+    from pymodel.app.closed_loop import fusion_hold_for
     from pymodel.app.presets import preset_overrides
     from pymodel.cnn.detector import weights_digest, weights_path
     from pymodel.cnn.latency import fpga_latency_ms
@@ -94,7 +96,7 @@ def finished_row(p: dict[str, Any], out: Path, inputs: str) -> dict[str, Any] | 
 def run_point(p: dict[str, Any], out_dir: str) -> dict[str, Any]:
     """One closed-loop chase; runs on a Dask worker and writes its own result file."""
     os.environ.setdefault("MUJOCO_GL", "egl")
-    from pymodel.app.closed_loop import PURSUITS, ChaseSettings, run_chase
+    from pymodel.app.closed_loop import ChaseSettings, run_chase
     from pymodel.app.presets import preset_overrides
     from pymodel.app.report import evaluate, write_json_atomic
     from pymodel.cnn import load_detector

@@ -128,11 +128,11 @@ def test_cruise_speed_caps_the_pursuit_speed(chase):
 
 
 def test_the_track_pursuit_steers_by_the_target_track_and_slews_its_speed(chase):
-    from pymodel.app.closed_loop import PURSUITS
+    from pymodel.app.pursuit import PURSUITS
     from pymodel.sim import load_scenario
 
     log, detector = chase
-    assert log.stats["track"]["acquisitions"] == 0  # the authors' pursuit (the default) keeps no track
+    assert log.stats["track"]["acquisitions"] == 0  # ChaseSettings' defaults: the authors' pursuit, no track
     tracked = run_chase(load_scenario("default"), 0, dataclasses.replace(SETTINGS, **PURSUITS["track"]), detector)
     assert tracked.stats["track"]["acquisitions"] >= 1 and tracked.stats["track"]["accepted"] > 0
     # the authors' law steps to ~5 m/s toward the small far box at once; the track pursuit's set-point

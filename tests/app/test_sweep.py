@@ -84,7 +84,7 @@ def test_inputs_follow_the_hold_derived_from_the_cnn_latency(monkeypatch) -> Non
 
 
 def test_pursuit_is_part_of_key_and_inputs(monkeypatch) -> None:
-    from pymodel.app import closed_loop, target_track
+    from pymodel.app import pursuit, target_track
     from pymodel.app.target_track import TrackGains
 
     track = {**POINT, "pursuit": "track"}
@@ -95,7 +95,7 @@ def test_pursuit_is_part_of_key_and_inputs(monkeypatch) -> None:
     before = sweep.point_inputs(track)
     assert '"standoff_m": 4.5' in before
     assert '"acquire_score": 0.4' in before and "acquire_score" not in sweep.point_inputs(POINT)
-    monkeypatch.setitem(closed_loop.PURSUITS, "track", {**closed_loop.PURSUITS["track"], "standoff_m": 3.0})
+    monkeypatch.setitem(pursuit.PURSUITS, "track", {**pursuit.PURSUITS["track"], "standoff_m": 3.0})
     assert sweep.point_inputs(track) != before  # retuned pursuit settings: the stored point is stale
     retuned = sweep.point_inputs(track)
     monkeypatch.setattr(target_track, "TrackGains", lambda: replace(TrackGains(), acquire_score=0.5))
