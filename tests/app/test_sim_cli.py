@@ -11,3 +11,20 @@ def test_bad_set_and_cruise_speed_are_clear_errors(capsys):
     assert "expected <SnnConfig field>=v1,v2,..." in capsys.readouterr().err
     assert main(["sim", "--cruise-speed", "0"]) == 2
     assert "--cruise-speed: 0.0: must be in (0, 20] m/s" in capsys.readouterr().err
+
+
+def test_a_short_sim_writes_the_report_with_the_issue_keys_and_the_default_pursuit(tmp_path, capsys):
+    import json
+
+    out = tmp_path / "run"
+    assert main(["sim", "--duration", "0.3", "--width", "160", "--height", "120", "--rtl-epochs", "0",
+                 "--no-video", "--quiet", "--out", str(out)]) == 0
+    report = json.loads((out / "report.json").read_text())
+    keys = ("scenario", "seed", "epochs", "epoch_us", "snn_hit_rate", "cnn_hit_rate", "fused_hit_rate",
+            "vibe_hit_rate", "median_err_px", "outputs_per_s", "prey_in_view_fraction", "rtl_bit_exact",
+            "rtl_epochs_compared", "rtl_cycles_per_event", "rtl_epoch_end_cycles", "events_dropped")
+    assert not [k for k in keys if k not in report]
+    assert (report["scenario"], report["seed"], report["epoch_us"], report["rtl_epochs_compared"]) == ("default", 0, 1000, 0)
+    assert report["epochs"] == 300 and report["events_dropped"] == 0
+    assert report["pursuit"]["mode"] == "track" and report["pursuit"]["track_gains"]["acquire_score"] == 0.4
+    assert (out / "trajectories.png").stat().st_size > 0 and not list(out.glob("*.tmp*"))
