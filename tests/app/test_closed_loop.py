@@ -136,6 +136,7 @@ def test_the_track_pursuit_steers_by_the_target_track_and_slews_its_speed(chase)
     tracked = run_chase(load_scenario("default"), 0, dataclasses.replace(SETTINGS, **PURSUITS["track"]), detector)
     assert tracked.stats["track"]["acquisitions"] >= 1 and tracked.stats["track"]["accepted"] > 0
     # the authors' law steps to ~5 m/s toward the small far box at once; the track pursuit's set-point
-    # climbs at its 4 m/s^2 slew limit (1.2 m/s after the 0.3 s chase)
+    # moves at most 4 m/s^2 x 5 ms per 200 Hz step
     assert log.commands[:, 0].max() > 4.0
-    assert 0 < tracked.commands[:, 0].max() <= 4.0 * 0.3 + 1e-9
+    assert tracked.commands[:, 0].max() > 0 and np.abs(np.diff(tracked.commands[:, 0])).max() <= 4.0 / 200 + 1e-9
+
