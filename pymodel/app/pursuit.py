@@ -1,7 +1,8 @@
 """Pursuit controller: fused target position -> predator commands (algorithm.md section 5).
 
-The closed loop gives it the last fused position, whatever it is, or with `--pursuit track` the
-target track's last accepted position (pymodel/app/target_track.py).
+The closed loop gives it, with `--pursuit track` (the default of the CLIs), the target track's last
+accepted position (pymodel/app/target_track.py) or, without a track, the last fused position; with
+`--pursuit authors`, the last fused position, whatever it is.
 
 Yaw rate is proportional to the horizontal bearing error of the valid position, climb rate to the
 vertical one, forward speed follows the distance proxy (the CNN box area: a small box means far,
