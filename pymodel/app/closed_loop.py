@@ -61,7 +61,6 @@ class ChaseSettings:
     progress: bool = True
 
 
-
 @dataclass
 class CnnCall:
     t_request_us: int

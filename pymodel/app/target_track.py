@@ -35,7 +35,8 @@ from dataclasses import dataclass, replace
 class TrackGains:
     acquire_frames: int = 3
     # a chain (acquisition or switch) links only CNN fixes scored above this: where the top box of
-    # googlenet_yolo becomes more often right than wrong on its held-out frames (docs/closed_loop.md)
+    # googlenet_yolo becomes more often right than wrong on its held-out frames (`cnn eval
+    # --by-score`, docs/cnn.md)
     acquire_score: float = 0.4
     gate_rad: float = 0.15  # 8.6 deg: 57 px at the centre of the 640 px view
     gate_growth_rps: float = 1.0

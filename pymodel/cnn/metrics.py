@@ -73,6 +73,11 @@ class Top1Stats:
     n_without_prey: int
 
 
+def _centre_in_a_box(det: np.ndarray, gts: np.ndarray) -> bool:
+    """Whether the centre of ``det`` (cx, cy, ...) lies inside one of the (k, 4) cxcywh boxes."""
+    return bool(np.any((np.abs(det[0] - gts[:, 0]) <= gts[:, 2] / 2) & (np.abs(det[1] - gts[:, 1]) <= gts[:, 3] / 2)))
+
+
 def top1_stats(gts: list[np.ndarray], dets: list[np.ndarray], score_threshold: float) -> Top1Stats:
     hits = misses = alarms = n_pos = n_neg = 0
     for g, d in zip(gts, dets, strict=True):
@@ -87,9 +92,7 @@ def top1_stats(gts: list[np.ndarray], dets: list[np.ndarray], score_threshold: f
         if len(d) == 0:
             misses += 1
             continue
-        top = d[int(np.argmax(d[:, 4]))]
-        inside = (np.abs(top[0] - g[:, 0]) <= g[:, 2] / 2) & (np.abs(top[1] - g[:, 1]) <= g[:, 3] / 2)
-        hits += int(inside.any())
+        hits += int(_centre_in_a_box(d[int(np.argmax(d[:, 4]))], g))
     return Top1Stats(
         hit_rate=hits / n_pos if n_pos else float("nan"),
         miss_rate=misses / n_pos if n_pos else float("nan"),
@@ -161,16 +164,15 @@ def by_top1_score(gts: list[np.ndarray], dets: list[np.ndarray],
     1.0); the box is right when its centre lies inside a ground-truth box, so a top box on a frame
     without a prey is wrong. ``precision`` is NaN for an empty bin.
     """
-    rows = []
-    tops = []
+    tops = []  # (score, right, frame has a prey) of each frame's top box
     for g, d in zip(gts, dets, strict=True):
         g = np.asarray(g, np.float64).reshape(-1, 4)
         d = np.asarray(d, np.float64).reshape(-1, 5)
         if len(d) == 0:
             continue
         top = d[int(np.argmax(d[:, 4]))]
-        right = bool(np.any((np.abs(top[0] - g[:, 0]) <= g[:, 2] / 2) & (np.abs(top[1] - g[:, 1]) <= g[:, 3] / 2)))
-        tops.append((float(top[4]), right, len(g) > 0))
+        tops.append((float(top[4]), _centre_in_a_box(top, g), len(g) > 0))
+    rows = []
     for i, (lo, hi) in enumerate(zip(edges[:-1], edges[1:])):
         last = i == len(edges) - 2
         sel = [t for t in tops if lo <= t[0] < hi or (last and t[0] == hi)]
