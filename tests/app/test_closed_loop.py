@@ -139,4 +139,3 @@ def test_the_track_pursuit_steers_by_the_target_track_and_slews_its_speed(chase)
     # moves at most 4 m/s^2 x 5 ms per 200 Hz step
     assert log.commands[:, 0].max() > 4.0
     assert tracked.commands[:, 0].max() > 0 and np.abs(np.diff(tracked.commands[:, 0])).max() <= 4.0 / 200 + 1e-9
-

@@ -13,7 +13,7 @@ def test_bad_set_and_cruise_speed_are_clear_errors(capsys):
     assert "--cruise-speed: 0.0: must be in (0, 20] m/s" in capsys.readouterr().err
 
 
-def test_a_short_sim_writes_the_report_with_the_issue_keys_and_the_default_pursuit(tmp_path, capsys):
+def test_a_short_sim_writes_the_report_with_the_issue_keys_and_the_default_pursuit(tmp_path):
     import json
 
     out = tmp_path / "run"

@@ -70,7 +70,6 @@ def test_by_frame_edge_splits_prey_cut_by_the_border_from_prey_inside():
     assert [r["n_frames"] for r in by_frame_edge(GT, dets, 0.15, (120.0, 100.0))] == [0, 2]
 
 
-
 def test_by_top1_score_bins_the_top_box_and_counts_it_right_only_inside_a_true_box():
     dets = [np.array([[55, 45, 4, 4, 0.45], [200, 200, 20, 20, 0.9]]),  # top box (0.9) off the prey: wrong
             np.array([[100, 80, 30, 30, 0.45]]),  # right
