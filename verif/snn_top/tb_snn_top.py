@@ -189,6 +189,7 @@ async def reset_snn_top(dut, cfg, clock_impl: str = "py") -> None:
 
 
 async def wait_init_done(dut) -> int:
+    """Clocks until st_init_done: the block-RAM clear after reset."""
     n = 0
     while not int(dut.st_init_done.value):
         await RisingEdge(dut.clk)
