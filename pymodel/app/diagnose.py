@@ -29,6 +29,7 @@ from typing import Any
 
 import numpy as np
 
+from pymodel.app.pursuit import DEFAULT_PURSUIT, PURSUITS
 from pymodel.config import FLOW_FRAC_BITS, Phase, RecordKind, SnnConfig
 
 REPO = Path(__file__).resolve().parents[2]
@@ -77,8 +78,10 @@ def record(
     out: Path,
     snn_overrides: dict[str, Any] | None = None,
     progress: bool = False,
+    pursuit: str = DEFAULT_PURSUIT,
 ) -> Recording:
-    """Run one closed-loop chase (segmentation boxes every step) and save it to `out` (npz)."""
+    """Run one closed-loop chase (segmentation boxes every step) with `pursuit` (a key of
+    pymodel.app.pursuit.PURSUITS) and save it to `out` (npz)."""
     from pymodel.app import baselines
     from pymodel.app.closed_loop import ChaseSettings, run_chase
     from pymodel.cnn import load_detector
@@ -90,6 +93,7 @@ def record(
         progress=progress,
         video_every=10**9,
         snn_overrides=tuple(sorted((snn_overrides or {}).items())),
+        **PURSUITS[pursuit],
     )
     detector = load_detector(settings.cnn_variant)
     log = run_chase(load_scenario(scenario_name), seed, settings, detector)
@@ -379,9 +383,33 @@ def analyze(rec: Recording, cfg: SnnConfig | None = None, calib_every: int = 10)
     out["f_v_px"] = float(np.median(ep["f_v"]) / (1 << FLOW_FRAC_BITS))
     out["f_h_px"] = float(np.median(ep["f_h"]) / (1 << FLOW_FRAC_BITS))
     out["spikes2_per_epoch"] = float(np.median(ep["n_spikes_2"]))
+    out |= prey_image_flow(truth, iv, ep["f_v"], ep["f_h"])
     if calib_every > 0:
         out["calibration"] = calibration(rec, cfg, ep, calib_every)
     return out
+
+
+def prey_image_flow(
+    truth: np.ndarray, in_view: np.ndarray, f_v: np.ndarray, f_h: np.ndarray
+) -> dict[str, float]:
+    """How far the prey's centre moves in the image per epoch against the ego-motion flow that sets
+    the thresholds (F_V, F_H: pixels per epoch, fixed point). Layer 1 lets a line neuron spike only
+    above the flow the predator's own motion explains, so it can favour the prey only in the epochs
+    where the prey moves faster than that; a pursuit that keeps the prey centred holds it still.
+    Medians over the pairs of consecutive epochs with the prey in view (NaN without any)."""
+    both = in_view[1:] & in_view[:-1]
+    if not both.any():
+        nan = float("nan")
+        return {"prey_flow_h_px": nan, "prey_flow_v_px": nan, "prey_faster_than_ego": nan}
+    dx = np.abs(np.diff(truth[:, 0]))[both]
+    dy = np.abs(np.diff(truth[:, 1]))[both]
+    scale = 1 << FLOW_FRAC_BITS
+    fh, fv = f_h[1:][both] / scale, f_v[1:][both] / scale
+    return {
+        "prey_flow_h_px": float(np.median(dx)),
+        "prey_flow_v_px": float(np.median(dy)),
+        "prey_faster_than_ego": float(np.mean((dx > fh) | (dy > fv))),
+    }
 
 
 # ---- open-loop sweep --------------------------------------------------------------------------
@@ -567,6 +595,8 @@ def add_parser(sub) -> None:
     r.add_argument("--seeds", default="100", help="comma-separated DEV seeds (seed 0 is the report seed)")
     r.add_argument("--duration", type=float, default=2.5)
     r.add_argument("--preset", default="authors", help="closed-loop preset of pymodel/app/presets.py")
+    r.add_argument("--pursuit", default=DEFAULT_PURSUIT, choices=list(PURSUITS),
+                   help="pursuit of the chase, as `sim --pursuit` (default: %(default)s)")
     r.add_argument("--out", default=str(REPO / "build" / "diag"))
     for name, text in (
         ("analyze", "SNN errors and sources, fused misses by phase, threshold calibration"),
@@ -602,7 +632,7 @@ def main(args: argparse.Namespace) -> int:
             over = _preset(args.preset)
             for sc, seed in itertools.product(args.scenarios.split(","), args.seeds.split(",")):
                 path = Path(args.out) / f"{sc}-{int(seed)}-{args.duration:g}.npz"
-                record(sc, int(seed), args.duration, path, over)
+                record(sc, int(seed), args.duration, path, over, pursuit=args.pursuit)
                 print(f"wrote {path}", flush=True)
             return 0
         recs = [load(Path(f)) for f in args.recordings]

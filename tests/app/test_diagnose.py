@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 
 from pymodel.app import diagnose as D
-from pymodel.config import SnnConfig
+from pymodel.config import FLOW_FRAC_BITS, SnnConfig
 from pymodel.errors import InputError
 from pymodel.snn import records as R
 
@@ -102,6 +102,26 @@ def test_oracle_window_follows_the_strongest_spikes_inside_the_window():
     s2[:, :] = False
     s2[0:20, 0:40] = True  # outside the window: ignored, nothing left to pick
     assert D.oracle_window_hit(cfg, s2, 303.0, 203.0) == (False, chance)
+
+
+def test_prey_image_flow_against_the_ego_motion_flow():
+    # the recording's prey is still and there is no IMU: no epoch where it outruns the (zero) ego flow
+    out = D.analyze(_recording(), calib_every=0)
+    assert out["prey_flow_h_px"] == 0.0 and out["f_h_px"] == 0.0 and out["prey_faster_than_ego"] == 0.0
+    # 2 px per 1 ms epoch to the right, 0.5 px up; ego flow F_H 1 px, F_V 1 px in the second half only
+    n = 10
+    truth = np.stack([100 + 2.0 * np.arange(n), 50 - 0.5 * np.arange(n)], axis=1)
+    one_px = 1 << FLOW_FRAC_BITS
+    f_h = np.full(n, one_px)
+    f_v = np.where(np.arange(n) >= 5, one_px, 0)
+    flow = D.prey_image_flow(truth, np.ones(n, bool), f_v, f_h)
+    assert flow["prey_flow_h_px"] == 2.0 and flow["prey_flow_v_px"] == 0.5
+    assert flow["prey_faster_than_ego"] == 1.0  # 2 px > F_H in every epoch
+    slow = D.prey_image_flow(truth / 4, np.ones(n, bool), f_v, f_h)  # 0.5 px, 0.125 px per epoch
+    assert slow["prey_faster_than_ego"] == pytest.approx(4 / 9)  # only vertically, while F_V is 0
+    in_view = np.arange(n) < 3  # pairs (0, 1), (1, 2) only
+    assert D.prey_image_flow(truth / 4, in_view, f_v, f_h)["prey_faster_than_ego"] == 1.0
+    assert np.isnan(D.prey_image_flow(truth, np.zeros(n, bool), f_v, f_h)["prey_flow_h_px"])
 
 
 def test_false_alarms_pull_the_fused_output_unless_the_threshold_rejects_them():
