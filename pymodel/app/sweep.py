@@ -184,7 +184,8 @@ def write_tables(out: Path, rows: list[dict[str, Any]], command: str) -> None:
     os.replace(out / "sweep.csv.tmp", out / "sweep.csv")
     from pymodel.app.reports import markdown_table
 
-    (out / "sweep.md.tmp").write_text(f"Command: `{command}`\n\n{markdown_table(rows, list(COLUMNS))}\n")
+    cells = [[r.get(c) for c in COLUMNS] for r in rows]
+    (out / "sweep.md.tmp").write_text(f"Command: `{command}`\n\n{markdown_table(cells, list(COLUMNS))}\n")
     os.replace(out / "sweep.md.tmp", out / "sweep.md")
 
 
