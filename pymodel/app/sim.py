@@ -133,7 +133,7 @@ def run_and_report(scenario, name: str, args: argparse.Namespace, out: Path) -> 
         "pursuit": {"mode": pursuit, "standoff_m": settings.standoff_m,
                     "speed_slew_mps2": settings.speed_slew_mps2, "target_track": settings.target_track,
                     "track_gains": asdict(TrackGains()) if settings.target_track else None,
-                    "track": log.stats["track"]},
+                    "track": log.stats["track"] if settings.target_track else None},
         "snn_config": log.snn_cfg.to_dict(),
         **metrics,
         **rtl,
