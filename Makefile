@@ -17,6 +17,8 @@ unexport VERILATOR_ROOT
 
 SCENARIO ?= default
 SEED     ?= 0
+# empty: the CLI's default pursuit (pymodel/app/pursuit.py DEFAULT_PURSUIT)
+PURSUIT  ?=
 
 .PHONY: help setup test lint bench sim sweep synth hls-csim vitis vivado vectors train-cnn gen clean
 
@@ -64,11 +66,11 @@ lint: setup ## ruff on Python, verilator -Wall and iverilog -Wall on rtl/
 bench: setup ## run benchmarks -> build/bench.json
 	$(PY) scripts/bench.py --out $(BUILD)/bench.json
 
-sim: setup ## closed-loop chase + RTL replay + report (SCENARIO=name|file, SEED=n)
-	$(PY) -m pymodel sim --scenario $(SCENARIO) --seed $(SEED)
+sim: setup ## closed-loop chase + RTL replay + report (SCENARIO=name|file, SEED=n, PURSUIT=authors|track)
+	$(PY) -m pymodel sim --scenario $(SCENARIO) --seed $(SEED) $(if $(PURSUIT),--pursuit $(PURSUIT))
 
-sweep: setup ## design-space sweep on Dask -> build/sweep/
-	$(PY) -m pymodel sweep --out $(BUILD)/sweep
+sweep: setup ## design-space sweep on Dask -> build/sweep/ (PURSUIT=authors|track)
+	$(PY) -m pymodel sweep --out $(BUILD)/sweep $(if $(PURSUIT),--pursuit $(PURSUIT))
 
 vectors: setup ## write a default golden-vector directory to build/vectors/default
 	$(PY) -m pymodel vectors synthetic --out $(BUILD)/vectors/default --seed $(SEED)
