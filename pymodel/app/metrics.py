@@ -1,7 +1,9 @@
 """Accuracy of per-epoch position outputs against the ground truth (algorithm.md section 5).
 
 A hit is a valid output within the 100 x 100 px window centred on the ground truth
-(|dx| <= 50 and |dy| <= 50). Rates are over the epochs in which the prey is in view.
+(|dx| <= 50 and |dy| <= 50). Rates are over the epochs in which the prey is in view, except the
+chase hit rate, which is over every epoch: an epoch with the prey out of view is a miss, so a
+pursuit that loses the prey is charged for it (the in-view rate alone does not see that).
 """
 
 from __future__ import annotations
@@ -29,14 +31,19 @@ def hits(track: Track, truth_xy: np.ndarray) -> np.ndarray:
 
 
 def summarize(track: Track, truth_xy: np.ndarray, in_view: np.ndarray) -> dict[str, float]:
-    """hit rate, valid rate and median error over the in-view epochs (NaN when there are none)."""
+    """Hit rate, valid rate and median error over the in-view epochs (NaN when there are none), and
+    the chase hit rate: in-view hits over all epochs (NaN only for a run without epochs)."""
     sel = np.asarray(in_view, bool)
     n = int(sel.sum())
+    all_hits = hits(track, truth_xy) & sel
+    chase = float(all_hits.mean()) if sel.size else float("nan")
     if n == 0:
-        return {"hit_rate": float("nan"), "valid_rate": float("nan"), "median_err_px": float("nan")}
-    h = hits(track, truth_xy)[sel]
+        return {"hit_rate": float("nan"), "valid_rate": float("nan"), "median_err_px": float("nan"),
+                "chase_hit_rate": chase}
+    h = all_hits[sel]
     err = np.hypot(track.x - truth_xy[:, 0], track.y - truth_xy[:, 1])[sel & track.valid]
     return {
+        "chase_hit_rate": chase,
         "hit_rate": float(h.mean()),
         "valid_rate": float(track.valid[sel].mean()),
         "median_err_px": float(np.median(err)) if err.size else float("nan"),

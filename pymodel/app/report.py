@@ -48,6 +48,7 @@ def evaluate(log, detector) -> tuple[dict[str, Any], dict[str, Track]]:
     }
     for name in METHODS:
         metrics[f"{name}_hit_rate"] = summary[name]["hit_rate"]
+        metrics[f"{name}_chase_hit_rate"] = summary[name]["chase_hit_rate"]
         metrics[f"{name}_valid_rate"] = summary[name]["valid_rate"]
         metrics[f"{name}_median_err_px"] = summary[name]["median_err_px"]
     return metrics, tracks

@@ -153,10 +153,10 @@ def run_and_report(scenario, name: str, args: argparse.Namespace, out: Path) -> 
         write_video(out / "chase.mp4", log, tracks)
     report["wall_s"] = time.perf_counter() - t0
     write_json_atomic(out / "report.json", report)
-    rows = [("method", "hit rate", "valid rate", "median err (px)")]
+    rows = [("method", "hit rate (in view)", "chase hit rate", "valid rate", "median err (px)")]
     for m in ("fused", "snn", "cnn", "vibe", "authors"):
-        rows.append((m, _fmt(metrics[f"{m}_hit_rate"]), _fmt(metrics[f"{m}_valid_rate"]),
-                     _fmt(metrics[f"{m}_median_err_px"])))
+        rows.append((m, _fmt(metrics[f"{m}_hit_rate"]), _fmt(metrics[f"{m}_chase_hit_rate"]),
+                     _fmt(metrics[f"{m}_valid_rate"]), _fmt(metrics[f"{m}_median_err_px"])))
     print(_table(rows))
     facts = [("quantity", "value")] + [(k, _fmt(report[k])) for k in (
         "epochs", "epoch_us", "outputs_per_s", "prey_in_view_fraction", "events_in", "events_dropped",

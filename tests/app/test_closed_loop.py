@@ -75,8 +75,11 @@ def test_metrics_cover_every_method(chase):
     metrics, tracks = evaluate(log, detector)
     n = len(log.result.epochs)
     assert metrics["epochs"] == n and metrics["outputs_per_s"] == pytest.approx(1000, rel=0.01)
+    _, in_view = log.epoch_truth()
     for name in ("snn", "cnn", "fused", "vibe", "authors"):
         assert 0.0 <= metrics[f"{name}_hit_rate"] <= 1.0
+        # the chase rate is the in-view rate scaled by the epochs' in-view share
+        assert metrics[f"{name}_chase_hit_rate"] == pytest.approx(metrics[f"{name}_hit_rate"] * in_view.mean())
         assert len(tracks[name].valid) == n
 
 

@@ -21,7 +21,7 @@ def test_a_short_sim_writes_the_report_with_the_issue_keys_and_the_default_pursu
                  "--no-video", "--quiet", "--out", str(out)]) == 0
     report = json.loads((out / "report.json").read_text())
     keys = ("scenario", "seed", "epochs", "epoch_us", "snn_hit_rate", "cnn_hit_rate", "fused_hit_rate",
-            "vibe_hit_rate", "median_err_px", "outputs_per_s", "prey_in_view_fraction", "rtl_bit_exact",
+            "fused_chase_hit_rate", "vibe_hit_rate", "median_err_px", "outputs_per_s", "prey_in_view_fraction", "rtl_bit_exact",
             "rtl_epochs_compared", "rtl_cycles_per_event", "rtl_epoch_end_cycles", "events_dropped")
     assert not [k for k in keys if k not in report]
     assert (report["scenario"], report["seed"], report["epoch_us"], report["rtl_epochs_compared"]) == ("default", 0, 1000, 0)
