@@ -57,7 +57,7 @@ gen: | $(VENV)/.stamp ## emit rtl/generated and hls_cpp/generated from pymodel/c
 
 # --- jobs --------------------------------------------------------------------------------
 test: setup lint ## run the whole suite (pytest -n 2: golden model, RTL, HLS C-sim, simulator, ...)
-	$(PY) -m pytest -n 2 -q
+	$(PY) -m pytest -n 2 -q --durations=20
 
 lint: setup ## ruff on Python, verilator -Wall and iverilog -Wall on rtl/
 	$(PY) -m ruff check pymodel tests verif scripts benchmarks
