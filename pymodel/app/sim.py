@@ -43,8 +43,8 @@ def add_parser(sub) -> None:
     p.add_argument("--cruise-speed", type=float, default=None, metavar="MPS",
                    help="pursuit forward speed toward a far target (default: PursuitGains.v_far_mps, 5 m/s)")
     p.add_argument("--pursuit", default=DEFAULT_PURSUIT, choices=list(PURSUITS),
-                   help="authors (default): every fused position steers, the authors' speed law; "
-                        "track: steer by the target track, hold a standoff range, slew the speed")
+                   help="track: steer by the target track, hold a standoff range, slew the speed; "
+                        "authors: every fused position steers, the authors' speed law (default: %(default)s)")
     p.add_argument("--no-video", action="store_true")
     p.add_argument("--quiet", action="store_true", help="no progress bars")
     p.set_defaults(func=main)

@@ -26,17 +26,17 @@ def test_a_short_sim_writes_the_report_with_the_issue_keys_and_the_default_pursu
     assert not [k for k in keys if k not in report]
     assert (report["scenario"], report["seed"], report["epoch_us"], report["rtl_epochs_compared"]) == ("default", 0, 1000, 0)
     assert report["epochs"] == 300 and report["events_dropped"] == 0
-    pursuit = report["pursuit"]  # the authors' pursuit runs no target track
-    assert pursuit["mode"] == "authors" and pursuit["track"] is None and pursuit["track_gains"] is None
+    pursuit = report["pursuit"]
+    assert pursuit["mode"] == "track" and pursuit["track_gains"]["acquire_score"] == 0.4
+    assert set(pursuit["track"]) == {"acquisitions", "switches", "losses", "accepted", "rejected"}
     assert (out / "trajectories.png").stat().st_size > 0 and not list(out.glob("*.tmp*"))
 
 
-def test_the_track_pursuit_reports_its_gains_and_track(tmp_path):
+def test_the_authors_pursuit_reports_no_track(tmp_path):
     import json
 
     out = tmp_path / "run"
     assert main(["sim", "--duration", "0.1", "--width", "160", "--height", "120", "--rtl-epochs", "0",
-                 "--no-video", "--quiet", "--pursuit", "track", "--out", str(out)]) == 0
-    pursuit = json.loads((out / "report.json").read_text())["pursuit"]
-    assert pursuit["mode"] == "track" and pursuit["track_gains"]["acquire_score"] == 0.4
-    assert set(pursuit["track"]) == {"acquisitions", "switches", "losses", "accepted", "rejected"}
+                 "--no-video", "--quiet", "--pursuit", "authors", "--out", str(out)]) == 0
+    pursuit = json.loads((out / "report.json").read_text())["pursuit"]  # it runs no target track
+    assert pursuit["mode"] == "authors" and pursuit["track"] is None and pursuit["track_gains"] is None

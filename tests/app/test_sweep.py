@@ -88,7 +88,7 @@ def test_pursuit_is_part_of_key_and_inputs(monkeypatch) -> None:
     from pymodel.app.target_track import TrackGains
 
     track = {**POINT, "pursuit": "track"}
-    # the authors' pursuit (the default) keeps the key and inputs of points stored before the option
+    # the authors' pursuit keeps the key and inputs of points stored before the option existed
     assert sweep.point_key({**POINT, "pursuit": "authors"}) == sweep.point_key(POINT)
     assert sweep.point_inputs({**POINT, "pursuit": "authors"}) == sweep.point_inputs(POINT)
     assert sweep.point_key(track) == sweep.point_key(POINT) + "_track"
