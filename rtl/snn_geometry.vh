@@ -8,15 +8,17 @@
 // c mod BC == j (one word = the BR counters of one block column). Because BR, BC >= SPAN the SPAN
 // updates of one event land in SPAN different banks, one read-modify-write each per clock; and one
 // word address (block index) reads a whole BR x BC block from all banks for the epoch-end scan.
-// BR is the smallest divisor of HEIGHT >= SPAN whose quotient is a power of two (480 -> 15 rows,
-// 640 -> 20 columns: 32 x 32 = 1024 block words, a perfect fit for 1K-deep block RAM); if there is
-// none, BR = SPAN and the last block row is padded.
+// BR is the smallest divisor of HEIGHT in [SPAN, 2 SPAN) whose quotient is a power of two (480 -> 15
+// rows, 640 -> 20 columns: 32 x 32 = 1024 block words, a perfect fit for 1K-deep block RAM); if there
+// is none, BR = SPAN and the last block row is padded. The bound keeps the block small: its rows and
+// columns are banks and its pixels the scan's per-clock adders, so a large divisor (346 = 2 x 173)
+// would cost far more logic than the padded words (and slowed the 70 x 45 test case 26-fold).
 
 function automatic integer snn_pick_block(input integer n, input integer span);
     integer d, q;
     begin
         snn_pick_block = span;
-        for (d = n; d >= span; d = d - 1) begin
+        for (d = 2 * span - 1; d >= span; d = d - 1) begin
             q = n / d;
             if ((n % d == 0) && ((q & (q - 1)) == 0)) snn_pick_block = d;
         end

@@ -32,11 +32,12 @@ from pymodel.config import COORD_BITS, RecordKind, SnnConfig
 
 
 def geometry(cfg: SnnConfig) -> dict[str, int]:
-    """Block geometry of the banked memories (mirror of rtl/snn_geometry.vh)."""
+    """Block geometry of the banked memories (mirror of rtl/snn_geometry.vh): the smallest divisor
+    in [span, 2 span) with a power-of-two quotient, else span with the last block padded."""
 
     def pick(n: int, span: int) -> int:
         best = span
-        for d in range(n, span - 1, -1):
+        for d in range(2 * span - 1, span - 1, -1):
             q = n // d
             if n % d == 0 and q & (q - 1) == 0:
                 best = d

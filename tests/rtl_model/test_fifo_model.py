@@ -63,6 +63,19 @@ def test_geometry_default_is_a_perfect_block_ram_fit():
     assert fifo_model.close_cycles(SnnConfig(), False) <= 2000
 
 
+@pytest.mark.parametrize(("width", "height", "span", "expected"), [
+    (346, 260, 12, (12, 12, 22, 29)),  # the DAVIS346: no divisor in [12, 24) -> padded 12 x 12 blocks
+    (70, 45, 7, (7, 7, 7, 10)),  # the `edge` case: 45 rows padded to 49, 70 = 10 x 7 columns
+    (96, 64, 12, (16, 12, 4, 8)),  # divisors with power-of-two quotients: no padding
+])
+def test_geometry_keeps_blocks_below_twice_the_span(width, height, span, expected):
+    cfg = SnnConfig.from_dict(SnnConfig().to_dict() | {"width": width, "height": height, "span": span})
+    g = fifo_model.geometry(cfg)
+    assert (g["br"], g["bc"], g["nrb"], g["ncb"]) == expected
+    assert span <= g["br"] < 2 * span and span <= g["bc"] < 2 * span
+    assert g["nrb"] * g["br"] >= height and g["ncb"] * g["bc"] >= width
+
+
 def test_arrival_must_increase():
     with pytest.raises(ValueError, match="strictly increasing"):
         fifo_model.simulate(_events(3), np.array([0, 0, 1]), CFG)
