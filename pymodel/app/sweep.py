@@ -26,7 +26,8 @@ from pymodel.app.pursuit import DEFAULT_PURSUIT, PURSUITS
 
 REPO = Path(__file__).resolve().parents[2]
 COLUMNS = ("scenario", "seed", "preset", "pursuit", "epoch_us", "cnn_variant", "cnn_latency_ms", "snn_hit_rate", "cnn_hit_rate",
-           "fused_hit_rate", "vibe_hit_rate", "median_err_px", "outputs_per_s", "prey_in_view_fraction")
+           "fused_hit_rate", "fused_chase_hit_rate", "vibe_hit_rate", "median_err_px", "outputs_per_s",
+           "prey_in_view_fraction")
 
 
 def add_parser(sub) -> None:
