@@ -12,7 +12,7 @@
 // rows, 640 -> 20 columns: 32 x 32 = 1024 block words, a perfect fit for 1K-deep block RAM); if there
 // is none, BR = SPAN and the last block row is padded. The bound keeps the block small: its rows and
 // columns are banks and its pixels the scan's per-clock adders, so a large divisor (346 = 2 x 173)
-// would cost far more logic than the padded words (and slowed the 70 x 45 test case 26-fold).
+// would cost far more logic than the padded words (docs/rtl.md).
 
 function automatic integer snn_pick_block(input integer n, input integer span);
     integer d, q;

@@ -17,7 +17,7 @@ from dataclasses import asdict
 from pathlib import Path
 from typing import Any
 
-from pymodel.app.pursuit import DEFAULT_PURSUIT, PURSUITS
+from pymodel.app.pursuit import DEFAULT_PURSUIT, PURSUITS, PursuitGains
 
 REPO = Path(__file__).resolve().parents[2]
 
@@ -41,7 +41,7 @@ def add_parser(sub) -> None:
     p.add_argument("--set", nargs="+", default=[], metavar="FIELD=VALUE",
                    help="SnnConfig overrides applied after the preset (e.g. cnn_score_threshold=0.4)")
     p.add_argument("--cruise-speed", type=float, default=None, metavar="MPS",
-                   help="pursuit forward speed toward a far target (default: PursuitGains.v_far_mps, 5 m/s)")
+                   help=f"pursuit forward speed toward a far target (default: {PursuitGains.v_far_mps:g} m/s)")
     p.add_argument("--pursuit", default=DEFAULT_PURSUIT, choices=list(PURSUITS),
                    help="track: steer by the target track, hold a standoff range, slew the speed; "
                         "authors: every fused position steers, the authors' speed law (default: %(default)s)")
