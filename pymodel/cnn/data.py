@@ -143,7 +143,7 @@ def scale_boxes(boxes: list[np.ndarray], sx: float, sy: float) -> list[np.ndarra
 
 
 def ensure_generated(out_dir: str | os.PathLike, n_frames: int, seed: int, width: int = 640, height: int = 480,
-                     scenarios: Any = None) -> Path:
+                     scenarios: Any = None, progress: bool = True) -> Path:
     """Generate a set with the simulator unless ``out_dir`` already holds one of the same parameters.
 
     A manifest records the parameters; a set is (re)generated into a temporary folder and renamed, so
@@ -166,7 +166,7 @@ def ensure_generated(out_dir: str | os.PathLike, n_frames: int, seed: int, width
     tmp = out.with_name(out.name + ".tmp")
     shutil.rmtree(tmp, ignore_errors=True)
     kwargs = {} if scenarios is None else {"scenarios": scenarios}
-    export_dataset(tmp, n_frames=n_frames, seed=seed, width=width, height=height, **kwargs)
+    export_dataset(tmp, n_frames=n_frames, seed=seed, width=width, height=height, progress=progress, **kwargs)
     (tmp / MANIFEST).write_text(json.dumps(params, indent=1))
     shutil.rmtree(out, ignore_errors=True)
     os.replace(tmp, out)

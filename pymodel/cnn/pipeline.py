@@ -66,8 +66,8 @@ def machine_info() -> str:
     return f"{cpu}, {os.cpu_count()} logical CPUs, {platform.system()} {platform.release()}, torch {torch.__version__}"
 
 
-def generate_sets(data_dir: Path, sets: dict[str, SetSpec] | None = None) -> dict[str, Path]:
-    return {name: ensure_generated(data_dir / name, s.n_frames, s.seed, FRAME_W, FRAME_H)
+def generate_sets(data_dir: Path, sets: dict[str, SetSpec] | None = None, progress: bool = True) -> dict[str, Path]:
+    return {name: ensure_generated(data_dir / name, s.n_frames, s.seed, FRAME_W, FRAME_H, progress=progress)
             for name, s in (sets if sets is not None else DATASETS).items()}
 
 
@@ -254,7 +254,7 @@ def train_all(out_dir: str | os.PathLike, variants: list[str] | None = None, shi
 
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
-    paths = generate_sets(out / "data")
+    paths = generate_sets(out / "data", progress=progress)
     names = variants or list(VARIANTS)
     job_args = []
     for v in names:

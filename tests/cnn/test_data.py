@@ -68,3 +68,14 @@ def test_image_size_mismatch(tmp_path):
     ds = read_coco(write_set(tmp_path, [], images=ims))  # files are 64 x 48
     with pytest.raises(InputError, match="annotations say 80 x 60"):
         load_frames(ds)
+
+
+def test_ensure_generated_reuses_a_set_and_is_quiet_when_asked(tmp_path, capfd):
+    from pymodel.cnn.data import MANIFEST, ensure_generated
+
+    out = ensure_generated(tmp_path / "set", 2, seed=1, width=48, height=36, scenarios="hall", progress=False)
+    assert "export" not in capfd.readouterr().err  # `cnn train-all --quiet` shows no export bar
+    assert len(read_coco(out)) == 2
+    stamp = (out / MANIFEST).stat().st_mtime_ns
+    assert ensure_generated(out, 2, seed=1, width=48, height=36, scenarios="hall", progress=False) == out
+    assert (out / MANIFEST).stat().st_mtime_ns == stamp  # same parameters: not generated again
