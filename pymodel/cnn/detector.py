@@ -170,6 +170,11 @@ def load_detector(variant: str, path: str | os.PathLike | None = None,
         raise InputError(str(p), "", "not a pymodel.cnn checkpoint (no 'variant' / 'state_dict')")
     if ckpt["variant"] != variant:
         raise InputError(str(p), "variant", f"checkpoint holds {ckpt['variant']!r}, not {variant!r}")
+    # A fully convolutional network loads at any input size, but it was trained for one scale.
+    trained_hw = ckpt.get("meta", {}).get("input_hw")
+    if trained_hw is not None and tuple(trained_hw) != VARIANTS[variant].input_hw:
+        raise InputError(str(p), "meta.input_hw", f"trained at {trained_hw[0]} x {trained_hw[1]} (H x W), but "
+                         f"{variant} runs at {VARIANTS[variant].input_hw[0]} x {VARIANTS[variant].input_hw[1]}")
     model = build_model(variant)
     try:
         model.load_state_dict(ckpt["state_dict"])

@@ -97,3 +97,12 @@ def test_checkpoint_round_trip_and_errors(tmp_path, det, frame):
     (tmp_path / "junk.pt").write_bytes(b"not a checkpoint")
     with pytest.raises(InputError, match="not a readable torch checkpoint"):
         load_detector(VARIANT, tmp_path / "junk.pt")
+
+
+def test_checkpoint_trained_at_another_input_size_is_refused(tmp_path, det):
+    p = tmp_path / "w.pt"
+    save_weights(p, VARIANT, det.model, {"input_hw": [240, 320]})
+    with pytest.raises(InputError, match=r"meta.input_hw.*trained at 240 x 320 \(H x W\), but squeezenet_yolo runs at 192 x 256"):
+        load_detector(VARIANT, p)
+    save_weights(p, VARIANT, det.model, {"input_hw": [192, 256]})
+    assert load_detector(VARIANT, p).input_hw == (192, 256)
