@@ -124,7 +124,8 @@ def by_prey_size(gts: list[np.ndarray], dets: list[np.ndarray], score_threshold:
     shows how well prey of that size is found and boxed, not the false alarms on empty frames
     (those count in the whole-set AP50).
     """
-    shorts = [float(np.min(np.asarray(g, np.float64).reshape(-1, 4)[:, 2:4], axis=1).max()) * px_scale
+    # rounded: a 6 px box scaled to the input and back by px_scale is 5.999... and fell into the bin below
+    shorts = [round(float(np.min(np.asarray(g, np.float64).reshape(-1, 4)[:, 2:4], axis=1).max()) * px_scale, 6)
               if len(g) else None for g in gts]
     return [{"short_side_px": [lo, hi if np.isfinite(hi) else None],  # None: no upper edge (JSON has no inf)
              **_subset_scores(gts, dets, [i for i, s in enumerate(shorts) if s is not None and lo <= s < hi],

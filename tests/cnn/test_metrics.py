@@ -59,6 +59,14 @@ def test_by_prey_size_bins_frames_by_the_short_side_in_full_frame_pixels():
     assert [r["n_frames"] for r in by_prey_size(GT, dets, 0.15)] == [0, 0, 2, 0]  # 20 and 30 px
 
 
+def test_by_prey_size_puts_a_box_on_a_bin_edge_in_the_bin_above_after_rescaling():
+    # googlenet_yolo's 448 x 336 input: a 6 x 15 px box becomes 4.2 x 10.5, and 4.2 * 640 / 448 is 5.999...
+    sx = 448 / 640
+    gt = [np.array([[100 * sx, 100 * sx, 6 * sx, 15 * sx]])]
+    rows = by_prey_size(gt, [np.zeros((0, 5))], 0.15, px_scale=640 / 448)
+    assert [r["n_frames"] for r in rows] == [0, 1, 0, 0]
+
+
 def test_by_frame_edge_splits_prey_cut_by_the_border_from_prey_inside():
     # in a 120 x 100 frame, GT 0 (x 40..60) is inside, GT 1 (x 85..115) is within 5 px of the right edge
     dets = [np.array([[50, 50, 20, 20, 0.9]]), np.array([[100, 80, 8, 8, 0.8]]), np.zeros((0, 5))]
