@@ -143,10 +143,15 @@ def by_frame_edge(gts: list[np.ndarray], dets: list[np.ndarray], score_threshold
     """
     w, h = frame_wh
 
+    # rounded like by_prey_size: after rescaling, a box 1 px from the border is 0.7000000000000002 px
+    # from it against a margin of 0.7
+    lo, hi_x, hi_y = round(margin_px, 6), round(w - margin_px, 6), round(h - margin_px, 6)
+
     def cut(g: np.ndarray) -> bool:
         b = np.asarray(g, np.float64).reshape(-1, 4)
-        return bool(np.any((b[:, 0] - b[:, 2] / 2 <= margin_px) | (b[:, 0] + b[:, 2] / 2 >= w - margin_px)
-                           | (b[:, 1] - b[:, 3] / 2 <= margin_px) | (b[:, 1] + b[:, 3] / 2 >= h - margin_px)))
+        x0, x1 = np.round(b[:, 0] - b[:, 2] / 2, 6), np.round(b[:, 0] + b[:, 2] / 2, 6)
+        y0, y1 = np.round(b[:, 1] - b[:, 3] / 2, 6), np.round(b[:, 1] + b[:, 3] / 2, 6)
+        return bool(np.any((x0 <= lo) | (x1 >= hi_x) | (y0 <= lo) | (y1 >= hi_y)))
 
     return [{"prey": where, **_subset_scores(gts, dets, [i for i, g in enumerate(gts) if len(g) and cut(g) == want],
                                               score_threshold)}

@@ -67,6 +67,14 @@ def test_by_prey_size_puts_a_box_on_a_bin_edge_in_the_bin_above_after_rescaling(
     assert [r["n_frames"] for r in rows] == [0, 1, 0, 0]
 
 
+def test_by_frame_edge_keeps_a_box_on_the_margin_cut_after_rescaling():
+    # 1 px from the left border in 640 x 480 pixels, seen at a 448 x 336 input: 0.7000000000000002 > 0.7
+    sx = 448 / 640
+    gt = [np.array([[(1 + 3 / 2) * sx, 100 * sx, 3 * sx, 10 * sx]])]
+    rows = by_frame_edge(gt, [np.zeros((0, 5))], 0.15, (448, 336), margin_px=1.0 * sx)
+    assert [r["n_frames"] for r in rows] == [1, 0]
+
+
 def test_by_frame_edge_splits_prey_cut_by_the_border_from_prey_inside():
     # in a 120 x 100 frame, GT 0 (x 40..60) is inside, GT 1 (x 85..115) is within 5 px of the right edge
     dets = [np.array([[50, 50, 20, 20, 0.9]]), np.array([[100, 80, 8, 8, 0.8]]), np.zeros((0, 5))]
