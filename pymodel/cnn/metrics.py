@@ -13,6 +13,11 @@ import numpy as np
 
 from pymodel.cnn.boxes import iou_cxcywh
 
+# Box sizes and edges are compared after this rounding: boxes scaled to a downscaled input and back
+# pick up float noise (a 6 px side becomes 5.999..., a box 1 px from the border 0.7000000000000002
+# px against a 0.7 px margin) that would move them across a bin edge or the border margin.
+PX_DECIMALS = 6
+
 
 def average_precision(gts: list[np.ndarray], dets: list[np.ndarray], iou_threshold: float = 0.5) -> float:
     """Average precision (PASCAL VOC 2010+ / COCO-style all-point interpolation) at one IoU.
@@ -124,8 +129,8 @@ def by_prey_size(gts: list[np.ndarray], dets: list[np.ndarray], score_threshold:
     shows how well prey of that size is found and boxed, not the false alarms on empty frames
     (those count in the whole-set AP50).
     """
-    # rounded: a 6 px box scaled to the input and back by px_scale is 5.999... and fell into the bin below
-    shorts = [round(float(np.min(np.asarray(g, np.float64).reshape(-1, 4)[:, 2:4], axis=1).max()) * px_scale, 6)
+    shorts = [round(float(np.min(np.asarray(g, np.float64).reshape(-1, 4)[:, 2:4], axis=1).max()) * px_scale,
+                    PX_DECIMALS)
               if len(g) else None for g in gts]
     return [{"short_side_px": [lo, hi if np.isfinite(hi) else None],  # None: no upper edge (JSON has no inf)
              **_subset_scores(gts, dets, [i for i, s in enumerate(shorts) if s is not None and lo <= s < hi],
@@ -143,14 +148,12 @@ def by_frame_edge(gts: list[np.ndarray], dets: list[np.ndarray], score_threshold
     """
     w, h = frame_wh
 
-    # rounded like by_prey_size: after rescaling, a box 1 px from the border is 0.7000000000000002 px
-    # from it against a margin of 0.7
-    lo, hi_x, hi_y = round(margin_px, 6), round(w - margin_px, 6), round(h - margin_px, 6)
+    lo, hi_x, hi_y = (round(v, PX_DECIMALS) for v in (margin_px, w - margin_px, h - margin_px))
 
     def cut(g: np.ndarray) -> bool:
         b = np.asarray(g, np.float64).reshape(-1, 4)
-        x0, x1 = np.round(b[:, 0] - b[:, 2] / 2, 6), np.round(b[:, 0] + b[:, 2] / 2, 6)
-        y0, y1 = np.round(b[:, 1] - b[:, 3] / 2, 6), np.round(b[:, 1] + b[:, 3] / 2, 6)
+        x0, x1 = np.round(b[:, 0] - b[:, 2] / 2, PX_DECIMALS), np.round(b[:, 0] + b[:, 2] / 2, PX_DECIMALS)
+        y0, y1 = np.round(b[:, 1] - b[:, 3] / 2, PX_DECIMALS), np.round(b[:, 1] + b[:, 3] / 2, PX_DECIMALS)
         return bool(np.any((x0 <= lo) | (x1 >= hi_x) | (y0 <= lo) | (y1 >= hi_y)))
 
     return [{"prey": where, **_subset_scores(gts, dets, [i for i, g in enumerate(gts) if len(g) and cut(g) == want],
