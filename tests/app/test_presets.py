@@ -43,7 +43,7 @@ def test_fusion_hold_covers_the_cnn_result_interval():
     from pymodel.app.closed_loop import fusion_hold_for
 
     cfg = SnnConfig()  # 1 ms epochs, request periods 8 / 16 epochs, hold 64
-    assert fusion_hold_for(cfg, 7838) == 64  # googlenet_yolo: 8 + 16 epochs between results, 64 kept
+    assert fusion_hold_for(cfg, 7838) == 64  # a 7.8 ms CNN (googlenet_yolo at 320 x 240): 8 + 16 epochs between results, 64 kept
     assert fusion_hold_for(cfg, 83905) == 84 + 16  # resnet_retina: its fixes must outlast 84 ms
     assert fusion_hold_for(cfg.replace(epoch_us=500), 83905) == 168 + 16
     assert fusion_hold_for(cfg, 10**9) == 65535  # the 16-bit age counter

@@ -60,7 +60,7 @@ def test_by_prey_size_bins_frames_by_the_short_side_in_full_frame_pixels():
 
 
 def test_by_prey_size_puts_a_box_on_a_bin_edge_in_the_bin_above_after_rescaling():
-    # googlenet_yolo's 448 x 336 input: a 6 x 15 px box becomes 4.2 x 10.5, and 4.2 * 640 / 448 is 5.999...
+    # a 448 x 336 input (googlenet_yolo's until 2026-12-21): a 6 x 15 px box becomes 4.2 x 10.5, and 4.2 * 640 / 448 is 5.999...
     sx = 448 / 640
     gt = [np.array([[100 * sx, 100 * sx, 6 * sx, 15 * sx]])]
     rows = by_prey_size(gt, [np.zeros((0, 5))], 0.15, px_scale=640 / 448)
