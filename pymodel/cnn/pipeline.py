@@ -293,7 +293,9 @@ def train_all(out_dir: str | os.PathLike, variants: list[str] | None = None, shi
         if old.is_file():  # keep the records of variants not retrained this time
             prev = {r["variant"]: r for r in json.loads(old.read_text())}
             shipped_metrics = {**prev, **shipped_metrics}
-        recs = [shipped_metrics[v] for v in VARIANTS if v in shipped_metrics]
+        # matches_shipped compares with the weights this run replaced: not a property of the shipped ones
+        recs = [{k: x for k, x in shipped_metrics[v].items() if k != "matches_shipped"}
+                for v in VARIANTS if v in shipped_metrics]
         _write_atomic(WEIGHTS_DIR / "metrics.json", json.dumps(recs, indent=1))
         _write_atomic(WEIGHTS_DIR / "MODEL_CARD.md", model_card(recs))
     return records

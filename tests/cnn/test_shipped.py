@@ -40,6 +40,8 @@ def test_model_card_and_metrics_present():
     for v in VARIANTS:
         assert v in card.read_text()
         assert weights_path(v).stat().st_size < 8e6, "each weights file stays a few MB"
+        assert tuple(recs[v]["input_hw"]) == VARIANTS[v].input_hw, f"{v}: metrics.json is of another input size"
+        assert "matches_shipped" not in recs[v], "a training run's comparison, not a property of the shipped weights"
 
 
 @pytest.mark.parametrize("variant", list(VARIANTS))
