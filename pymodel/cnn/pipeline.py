@@ -105,14 +105,20 @@ def train_variant(variant: str, paths: dict[str, Path], out_dir: Path, cfg: Trai
     return rec
 
 
+def trained_alike(meta: dict[str, Any], variant: str, cfg: TrainConfig) -> bool:
+    """Whether a checkpoint's metadata records the same recipe, data and input size as ``cfg`` now."""
+    return (meta.get("train", {}).get("config") == asdict(cfg)
+            and meta.get("datasets") == {k: asdict(v) for k, v in DATASETS.items()}
+            and meta.get("input_hw") == list(VARIANTS[variant].input_hw))
+
+
 def _train_job(args: tuple[str, dict[str, Path], Path, TrainConfig, bool, bool]) -> dict[str, Any]:
     variant, paths, out_dir, cfg, progress, reuse = args
     ckpt = out_dir / f"{variant}.pt"
     if reuse and ckpt.is_file():
         meta = torch.load(ckpt, map_location="cpu", weights_only=True).get("meta", {})
-        if meta.get("train", {}).get("config") == asdict(cfg) and meta.get("datasets") == {
-                k: asdict(v) for k, v in DATASETS.items()}:
-            return meta  # same settings and data: keep the trained checkpoint
+        if trained_alike(meta, variant, cfg):
+            return meta  # keep the trained checkpoint
     return train_variant(variant, paths, out_dir, cfg, progress)
 
 

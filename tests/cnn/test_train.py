@@ -63,3 +63,18 @@ def test_wrong_input_size_rejected():
     imgs, boxes = squares(16, 0)
     with pytest.raises(ValueError, match="expects"):
         train_model(VARIANT, imgs[:, :64], boxes, TrainConfig(epochs=1), progress=False)
+
+
+def test_reuse_needs_the_same_recipe_data_and_input_size():
+    from dataclasses import asdict, replace
+
+    from pymodel.cnn.pipeline import DATASETS, TRAIN_CONFIGS, trained_alike
+
+    v = "googlenet_yolo"
+    cfg = TRAIN_CONFIGS[v]
+    meta = {"train": {"config": asdict(cfg)}, "datasets": {k: asdict(d) for k, d in DATASETS.items()},
+            "input_hw": list(VARIANTS[v].input_hw)}
+    assert trained_alike(meta, v, cfg)
+    assert not trained_alike({**meta, "input_hw": [336, 448]}, v, cfg), "a checkpoint of another input size"
+    assert not trained_alike(meta, v, replace(cfg, epochs=cfg.epochs + 1))
+    assert not trained_alike({**meta, "datasets": {}}, v, cfg)
