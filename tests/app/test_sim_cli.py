@@ -25,7 +25,9 @@ def test_a_short_sim_writes_the_report_with_the_issue_keys_and_the_default_pursu
             "rtl_epochs_compared", "rtl_cycles_per_event", "rtl_epoch_end_cycles", "events_dropped")
     assert not [k for k in keys if k not in report]
     assert (report["scenario"], report["seed"], report["epoch_us"], report["rtl_epochs_compared"]) == ("default", 0, 1000, 0)
-    assert report["epochs"] == 300 and report["events_dropped"] == 0
+    # 300 epochs of 1 ms, and a 301st when events fall at exactly the last step's time (the chase
+    # closes it, as test_closed_loop checks): which one depends on the path the detector steers
+    assert report["epochs"] in (300, 301) and report["events_dropped"] == 0
     pursuit = report["pursuit"]
     assert pursuit["mode"] == "track" and pursuit["track_gains"]["acquire_score"] == 0.4
     assert set(pursuit["track"]) == {"acquisitions", "switches", "losses", "accepted", "rejected"}
