@@ -1,4 +1,5 @@
-"""Detection metrics on a set of frames: AP50, top-1 hit rate, false-alarm rate, and both by prey size.
+"""Detection metrics on a set of frames: AP50 and the recall it can reach, top-1 hit rate,
+false-alarm rate, and these by prey size, frame edge and score.
 
 All functions take per-frame lists: ``gts[f]`` a ``(g, 4)`` array of ground-truth ``(cx, cy, w, h)``
 (g may be 0: no prey in view) and ``dets[f]`` a ``(k, 5)`` array ``(cx, cy, w, h, score)`` sorted by
@@ -19,17 +20,12 @@ from pymodel.cnn.boxes import iou_cxcywh
 PX_DECIMALS = 6
 
 
-def average_precision(gts: list[np.ndarray], dets: list[np.ndarray], iou_threshold: float = 0.5) -> float:
-    """Average precision (PASCAL VOC 2010+ / COCO-style all-point interpolation) at one IoU.
-
-    Detections of all frames are ranked by score; each is a true positive if it overlaps a not yet
-    matched ground-truth box of its frame by IoU >= ``iou_threshold`` (greedy, best IoU first), else
-    a false positive. AP is the area under the precision-recall curve after making precision
-    monotonically non-increasing. With no ground truth at all AP is undefined: returns nan.
-    """
+def _ranked_matches(gts: list[np.ndarray], dets: list[np.ndarray],
+                    iou_threshold: float) -> tuple[np.ndarray, np.ndarray, int]:
+    """Every detection's score and whether it is a true positive, ranked by score, and the number
+    of ground-truth boxes. Within a frame, detections in score order each take the not yet matched
+    ground-truth box they overlap best, if by IoU >= ``iou_threshold``."""
     n_gt = sum(len(g) for g in gts)
-    if n_gt == 0:
-        return float("nan")
     scores, tp = [], []
     for g, d in zip(gts, dets, strict=True):
         d = np.asarray(d, np.float64).reshape(-1, 5)
@@ -46,10 +42,24 @@ def average_precision(gts: list[np.ndarray], dets: list[np.ndarray], iou_thresho
                     hit = True
             scores.append(d[r, 4])
             tp.append(hit)
-    if not scores:
+    order = np.argsort(-np.asarray(scores, np.float64), kind="stable")
+    return np.asarray(scores, np.float64)[order], np.asarray(tp, bool)[order], n_gt
+
+
+def average_precision(gts: list[np.ndarray], dets: list[np.ndarray], iou_threshold: float = 0.5) -> float:
+    """Average precision (PASCAL VOC 2010+ / COCO-style all-point interpolation) at one IoU.
+
+    Detections of all frames are ranked by score; each is a true positive if it overlaps a not yet
+    matched ground-truth box of its frame by IoU >= ``iou_threshold`` (greedy, best IoU first), else
+    a false positive. AP is the area under the precision-recall curve after making precision
+    monotonically non-increasing. With no ground truth at all AP is undefined: returns nan.
+    """
+    _, tp, n_gt = _ranked_matches(gts, dets, iou_threshold)
+    if n_gt == 0:
+        return float("nan")
+    if not len(tp):
         return 0.0
-    order = np.argsort(-np.asarray(scores), kind="stable")
-    tp_arr = np.asarray(tp, np.float64)[order]
+    tp_arr = tp.astype(np.float64)
     ctp, cfp = np.cumsum(tp_arr), np.cumsum(1 - tp_arr)
     recall = ctp / n_gt
     precision = ctp / (ctp + cfp)
@@ -59,6 +69,14 @@ def average_precision(gts: list[np.ndarray], dets: list[np.ndarray], iou_thresho
     mpre = np.maximum.accumulate(mpre[::-1])[::-1]
     steps = np.where(mrec[1:] != mrec[:-1])[0]
     return float(np.sum((mrec[steps + 1] - mrec[steps]) * mpre[steps + 1]))
+
+
+def reachable_recall(gts: list[np.ndarray], dets: list[np.ndarray], iou_threshold: float = 0.5) -> float:
+    """The recall at the end of AP's ranking: the share of ground-truth boxes that some detection
+    matches by IoU >= ``iou_threshold`` at any score. AP cannot exceed it, so it separates what
+    better ranking (fewer false alarms above the prey) could win from what needs better boxes."""
+    _, tp, n_gt = _ranked_matches(gts, dets, iou_threshold)
+    return float(tp.sum() / n_gt) if n_gt else float("nan")
 
 
 @dataclass(frozen=True)
@@ -112,11 +130,13 @@ SIZE_BIN_EDGES_PX = (0.0, 6.0, 15.0, 40.0, float("inf"))  # short side of the pr
 
 def _subset_scores(gts: list[np.ndarray], dets: list[np.ndarray], idx: list[int],
                    score_threshold: float) -> dict:
-    """Frame count, AP50 and top-1 hit rate over the frames ``idx`` (NaN for an empty subset)."""
+    """Frame count, AP50, reachable recall and top-1 hit rate over the frames ``idx`` (NaN for an
+    empty subset)."""
     g = [gts[i] for i in idx]
     d = [dets[i] for i in idx]
     return {"n_frames": len(idx),
             "ap50": average_precision(g, d, 0.5) if idx else float("nan"),
+            "recall50": reachable_recall(g, d, 0.5) if idx else float("nan"),
             "hit_rate": top1_stats(g, d, score_threshold).hit_rate if idx else float("nan")}
 
 

@@ -45,7 +45,8 @@ from tqdm import tqdm
 
 from pymodel.cnn.boxes import decode, detection_loss, encode_targets, iou_cxcywh
 from pymodel.cnn.detector import MEAN, STD
-from pymodel.cnn.metrics import average_precision, by_frame_edge, by_prey_size, by_top1_score, top1_stats
+from pymodel.cnn.metrics import (average_precision, by_frame_edge, by_prey_size, by_top1_score, reachable_recall,
+                                 top1_stats)
 from pymodel.cnn.models import STRIDE, VARIANTS, build_model
 
 
@@ -286,7 +287,7 @@ def predict(model: torch.nn.Module, images: np.ndarray, min_score: float = 0.01,
 def evaluate(model: torch.nn.Module, images: np.ndarray, boxes: list[np.ndarray],
              score_threshold: float = 0.15, by_size: bool = False, px_scale: float = 1.0,
              by_edge: bool = False, by_score: bool = False) -> dict[str, Any]:
-    """AP50, top-1 hit / miss / false-alarm rates on a set (boxes in input pixels).
+    """AP50, its reachable recall, top-1 hit / miss / false-alarm rates on a set (boxes in input pixels).
 
     ``by_size`` adds the same per prey-size bin (``metrics.by_prey_size``; ``px_scale`` turns input
     pixels into the camera frame's, where the bins are defined) under ``"by_size"``; ``by_edge``
@@ -302,6 +303,7 @@ def evaluate(model: torch.nn.Module, images: np.ndarray, boxes: list[np.ndarray]
         extra["by_score"] = by_top1_score(boxes, dets)
     return {
         "ap50": average_precision(boxes, dets, 0.5),
+        "recall50": reachable_recall(boxes, dets, 0.5),  # AP50's ceiling: prey boxed at IoU >= 0.5 at any score
         "hit_rate": st.hit_rate,
         "miss_rate": st.miss_rate,
         "false_alarm_rate": st.false_alarm_rate,

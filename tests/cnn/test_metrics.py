@@ -7,7 +7,8 @@ import math
 import numpy as np
 import pytest
 
-from pymodel.cnn.metrics import average_precision, by_frame_edge, by_prey_size, by_top1_score, top1_stats
+from pymodel.cnn.metrics import (average_precision, by_frame_edge, by_prey_size, by_top1_score, reachable_recall,
+                                 top1_stats)
 
 GT = [np.array([[50.0, 50.0, 20.0, 20.0]]), np.array([[100.0, 80.0, 30.0, 30.0]]), np.zeros((0, 4))]
 
@@ -29,6 +30,18 @@ def test_duplicate_is_false_positive_and_low_iou_misses():
             np.array([[100, 80, 6, 6, 0.8]]), np.zeros((0, 5))]
     # TP, FP (duplicate), FP (IoU 0.04): recall reaches only 1/2 at precision 1
     assert average_precision(GT, dets) == pytest.approx(0.5)
+
+
+def test_reachable_recall_is_the_share_of_prey_boxed_at_any_score():
+    # the same ranking as above: only the first prey is boxed at IoU >= 0.5, whatever the scores
+    dets = [np.array([[50, 50, 20, 20, 0.9], [51, 50, 20, 20, 0.85]]),
+            np.array([[100, 80, 6, 6, 0.8]]), np.zeros((0, 5))]
+    assert reachable_recall(GT, dets) == pytest.approx(0.5)
+    assert reachable_recall(GT, dets, 0.03) == pytest.approx(1.0)  # the 6 x 6 box counts at IoU 0.04
+    # a prey boxed only below a false alarm: AP falls, the reachable recall does not
+    ranked = [np.array([[50, 50, 20, 20, 0.1]]), np.array([[100, 80, 30, 30, 0.2]]), np.array([[10, 10, 5, 5, 0.9]])]
+    assert reachable_recall(GT, ranked) == 1.0 and average_precision(GT, ranked) < 1.0
+    assert math.isnan(reachable_recall([np.zeros((0, 4))], [np.zeros((0, 5))]))
 
 
 def test_no_detections_and_no_ground_truth():
