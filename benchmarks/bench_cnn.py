@@ -1,5 +1,6 @@
-"""Frame-pipeline benchmark: AP50 / hit rate of the shipped weights on the held-out simulator set,
-CPU latency per 640 x 480 frame with one thread, MACs and the FPGA latency estimate, per variant.
+"""Frame-pipeline benchmark: AP50, its reachable recall and hit rate of the shipped weights on the
+held-out simulator set, CPU latency per 640 x 480 frame with one thread, MACs and the FPGA latency
+estimate, per variant.
 
 The held-out set is regenerated with the simulator under build/cnn/data/heldout when absent
 (same seed as in training), so the AP50 figures are measured, not copied from the model card.
@@ -35,6 +36,7 @@ def run() -> dict[str, float | int | str]:
         frames, boxes, _ = load_set(heldout, det.input_hw, progress=False)
         res = evaluate(det.model, frames, boxes)
         out[f"cnn_{v}_ap50"] = round(res["ap50"], 4)
+        out[f"cnn_{v}_recall50"] = round(res["recall50"], 4)  # AP50's ceiling (docs/cnn.md, Metrics)
         out[f"cnn_{v}_hit_rate"] = round(res["hit_rate"], 4)
         out[f"cnn_{v}_false_alarm_rate"] = round(res["false_alarm_rate"], 4)
         times = latency.measure_cpu_times_ms(det, repeats=30)

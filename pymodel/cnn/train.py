@@ -45,8 +45,14 @@ from tqdm import tqdm
 
 from pymodel.cnn.boxes import decode, detection_loss, encode_targets, iou_cxcywh
 from pymodel.cnn.detector import MEAN, STD
-from pymodel.cnn.metrics import (average_precision, by_frame_edge, by_prey_size, by_top1_score, reachable_recall,
-                                 top1_stats)
+from pymodel.cnn.metrics import (
+    average_precision,
+    by_frame_edge,
+    by_prey_size,
+    by_top1_score,
+    reachable_recall,
+    top1_stats,
+)
 from pymodel.cnn.models import STRIDE, VARIANTS, build_model
 
 

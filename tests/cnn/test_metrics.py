@@ -7,8 +7,14 @@ import math
 import numpy as np
 import pytest
 
-from pymodel.cnn.metrics import (average_precision, by_frame_edge, by_prey_size, by_top1_score, reachable_recall,
-                                 top1_stats)
+from pymodel.cnn.metrics import (
+    average_precision,
+    by_frame_edge,
+    by_prey_size,
+    by_top1_score,
+    reachable_recall,
+    top1_stats,
+)
 
 GT = [np.array([[50.0, 50.0, 20.0, 20.0]]), np.array([[100.0, 80.0, 30.0, 30.0]]), np.zeros((0, 4))]
 
