@@ -21,10 +21,10 @@ PX_DECIMALS = 6
 
 
 def _ranked_matches(gts: list[np.ndarray], dets: list[np.ndarray],
-                    iou_threshold: float) -> tuple[np.ndarray, np.ndarray, int]:
-    """Every detection's score and whether it is a true positive, ranked by score, and the number
-    of ground-truth boxes. Within a frame, detections in score order each take the not yet matched
-    ground-truth box they overlap best, if by IoU >= ``iou_threshold``."""
+                    iou_threshold: float) -> tuple[np.ndarray, int]:
+    """Whether each detection is a true positive, all frames' detections ranked by score, and the
+    number of ground-truth boxes. Within a frame, detections in score order each take the not yet
+    matched ground-truth box they overlap best, if by IoU >= ``iou_threshold``."""
     n_gt = sum(len(g) for g in gts)
     scores, tp = [], []
     for g, d in zip(gts, dets, strict=True):
@@ -43,7 +43,7 @@ def _ranked_matches(gts: list[np.ndarray], dets: list[np.ndarray],
             scores.append(d[r, 4])
             tp.append(hit)
     order = np.argsort(-np.asarray(scores, np.float64), kind="stable")
-    return np.asarray(scores, np.float64)[order], np.asarray(tp, bool)[order], n_gt
+    return np.asarray(tp, bool)[order], n_gt
 
 
 def average_precision(gts: list[np.ndarray], dets: list[np.ndarray], iou_threshold: float = 0.5) -> float:
@@ -54,7 +54,7 @@ def average_precision(gts: list[np.ndarray], dets: list[np.ndarray], iou_thresho
     a false positive. AP is the area under the precision-recall curve after making precision
     monotonically non-increasing. With no ground truth at all AP is undefined: returns nan.
     """
-    _, tp, n_gt = _ranked_matches(gts, dets, iou_threshold)
+    tp, n_gt = _ranked_matches(gts, dets, iou_threshold)
     if n_gt == 0:
         return float("nan")
     if not len(tp):
@@ -75,7 +75,7 @@ def reachable_recall(gts: list[np.ndarray], dets: list[np.ndarray], iou_threshol
     """The recall at the end of AP's ranking: the share of ground-truth boxes that some detection
     matches by IoU >= ``iou_threshold`` at any score. AP cannot exceed it, so it separates what
     better ranking (fewer false alarms above the prey) could win from what needs better boxes."""
-    _, tp, n_gt = _ranked_matches(gts, dets, iou_threshold)
+    tp, n_gt = _ranked_matches(gts, dets, iou_threshold)
     return float(tp.sum() / n_gt) if n_gt else float("nan")
 
 

@@ -309,7 +309,7 @@ def evaluate(model: torch.nn.Module, images: np.ndarray, boxes: list[np.ndarray]
         extra["by_score"] = by_top1_score(boxes, dets)
     return {
         "ap50": average_precision(boxes, dets, 0.5),
-        "recall50": reachable_recall(boxes, dets, 0.5),  # AP50's ceiling: prey boxed at IoU >= 0.5 at any score
+        "recall50": reachable_recall(boxes, dets, 0.5),  # AP50's ceiling (prey boxed at any score)
         "hit_rate": st.hit_rate,
         "miss_rate": st.miss_rate,
         "false_alarm_rate": st.false_alarm_rate,
