@@ -13,11 +13,12 @@ from __future__ import annotations
 import argparse
 import sys
 import time
-from dataclasses import asdict
+from dataclasses import asdict, replace
 from pathlib import Path
 from typing import Any
 
 from pymodel.app.pursuit import DEFAULT_PURSUIT, PURSUITS, PursuitGains
+from pymodel.sim.scenario import CAMERA_MOUNTS
 
 REPO = Path(__file__).resolve().parents[2]
 
@@ -42,6 +43,9 @@ def add_parser(sub) -> None:
                    help="SnnConfig overrides applied after the preset (e.g. cnn_score_threshold=0.4)")
     p.add_argument("--cruise-speed", type=float, default=None, metavar="MPS",
                    help=f"pursuit forward speed toward a far target (default: {PursuitGains.v_far_mps:g} m/s)")
+    p.add_argument("--camera-mount", default=None, choices=list(CAMERA_MOUNTS),
+                   help="override the scenario's predator.camera_mount (rigid: the camera tilts with the "
+                        "airframe; level: a gimbal holds it level)")
     p.add_argument("--pursuit", default=DEFAULT_PURSUIT, choices=list(PURSUITS),
                    help="track: steer by the target track, hold a standoff range, slew the speed; "
                         "authors: every fused position steers, the authors' speed law (default: %(default)s)")
@@ -82,6 +86,8 @@ def main(args: argparse.Namespace) -> int:
         from pymodel.sim import load_scenario
 
         scenario = load_scenario(args.scenario)
+        if getattr(args, "camera_mount", None):
+            scenario = replace(scenario, predator=replace(scenario.predator, camera_mount=args.camera_mount))
         preset_overrides(args.preset or DEFAULT_PRESET)
         _sets(args)
         if args.cruise_speed is not None and not 0 < args.cruise_speed <= 20:
@@ -130,6 +136,7 @@ def run_and_report(scenario, name: str, args: argparse.Namespace, out: Path) -> 
         "preset": preset,
         "snn_set": sets,
         "cruise_speed_mps": settings.cruise_speed_mps,
+        "camera_mount": scenario.predator.camera_mount,
         "pursuit": {"mode": pursuit, "standoff_m": settings.standoff_m,
                     "speed_slew_mps2": settings.speed_slew_mps2, "target_track": settings.target_track,
                     "track_gains": asdict(TrackGains()) if settings.target_track else None,

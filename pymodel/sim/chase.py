@@ -8,7 +8,8 @@ tick poses: gyro = log(R_{k-1}^T R_k) / dt, accelerometer = R_k^T (second differ
 + g z)), so integrating the noiseless gyro reproduces the rendered attitude exactly; the error
 model (pymodel.sim.imu) is then applied.
 
-IMU axes = predator body FLU: x forward (the optical axis), y left, z up. For the camera:
+IMU axes = camera FLU: x forward (the optical axis), y left, z up; the IMU sits on the camera, which is
+the airframe's body frame with the default rigid mount (``predator.camera_mount``). For the camera:
 gyro z > 0 (yaw left) moves the scene RIGHT in the image (+x flow ~ +f * gyro_z near the centre);
 gyro y > 0 (pitch nose down) moves the scene UP (-y flow ~ -f * gyro_y); gyro x is roll about
 the optical axis. Image x is to the right, y down, f = (W/2) / tan(40 deg).
@@ -23,7 +24,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from pymodel.sim.imu import IMU_DTYPE, PRESETS, ImuModel
-from pymodel.sim.kinematics import GRAVITY, body_rate, matrix_to_euler, matrix_to_quat
+from pymodel.sim.kinematics import GRAVITY, body_rate, euler_to_matrix, matrix_to_euler, matrix_to_quat
 from pymodel.sim.predator import Command, PredatorState, ResponseModel, step_predator
 from pymodel.sim.prey import PreyMotion, PreyParams, PreyState
 from pymodel.sim.render import SceneRenderer
@@ -56,7 +57,8 @@ class Truth:
     in_view: bool  # projected centre inside the image and in front of the camera
     prey_distance_m: float  # Euclidean distance camera -> prey centre
     prey_depth_m: float  # z-depth along the optical axis (negative: behind)
-    predator: Pose
+    predator: Pose  # the airframe
+    camera: Pose  # the camera and its IMU (body FLU axes): the airframe's pose, levelled by a level mount
     prey: Pose
     predator_velocity_mps: np.ndarray
     prey_velocity_mps: np.ndarray
@@ -165,7 +167,7 @@ class ChaseSim:
         self.n = 0
         v_world = self._pred_velocity_world()
         dt = self.imu_tick_us * 1e-6
-        r0 = self.pred.rotation()
+        r0 = self._camera_rotation()
         # tick history (pose at the last two ticks) for the finite differences: steady flight before t = 0
         self._tick_pos = deque([self.pred.pos - 2 * dt * v_world, self.pred.pos - dt * v_world, self.pred.pos.copy()], maxlen=3)
         self._tick_r = r0.copy()
@@ -177,6 +179,15 @@ class ChaseSim:
                       "depth_renders": 0, "box_renders": 0}
         self._started = True
         return self._observe(np.zeros(0, IMU_DTYPE))
+
+    def _camera_rotation(self) -> np.ndarray:
+        """World rotation of the camera and of the IMU on it (as the DAVIS346 carries its IMU): the
+        airframe's, or with ``camera_mount: level`` only its heading, a gimbal cancelling pitch and
+        roll. Accelerating pitches a multirotor nose-down, which a rigid camera turns into a scene
+        that jumps up in the image; the gimbal keeps that motion out of the image and the gyro."""
+        if self.scenario.predator.camera_mount == "level":
+            return euler_to_matrix(self.pred.yaw, 0.0, 0.0)
+        return self.pred.rotation()
 
     def _pred_velocity_world(self) -> np.ndarray:
         s = self.pred
@@ -216,7 +227,7 @@ class ChaseSim:
 
     def _ideal_imu(self) -> tuple[np.ndarray, np.ndarray]:
         dt = self.imu_tick_us * 1e-6
-        r = self.pred.rotation()
+        r = self._camera_rotation()
         gyro = body_rate(self._tick_r, r, dt)
         self._tick_pos.append(self.pred.pos.copy())
         p2, p1, p0 = self._tick_pos
@@ -230,7 +241,7 @@ class ChaseSim:
         sc, n, t = self.scenario.sensors, self.n, self.t_us
         pred_r, prey_r = self.pred.rotation(), self.prey.rotation()
         ren = self.renderer
-        ren.set_poses(self.pred.pos, pred_r, self.prey.pos, prey_r, self.prey.rotor)
+        ren.set_poses(self.pred.pos, self._camera_rotation(), self.prey.pos, prey_r, self.prey.rotor)
         rgb = ren.render_rgb()
         want_depth = sc.depth_every > 0 and n % sc.depth_every == 0
         want_box = sc.box_every > 0 and n % sc.box_every == 0
@@ -289,7 +300,8 @@ class ChaseSim:
         return Truth(
             prey_center_px=(float(u), float(v)), prey_box_px=box, box_rendered=rendered, prey_pixels=npx,
             in_view=in_view, prey_distance_m=float(np.linalg.norm(self.prey.pos - cam_pos)), prey_depth_m=z,
-            predator=Pose.from_rotation(self.pred.pos, pred_r), prey=Pose.from_rotation(self.prey.pos, prey_r),
+            predator=Pose.from_rotation(self.pred.pos, pred_r),
+            camera=Pose.from_rotation(self.pred.pos, self._camera_rotation()), prey=Pose.from_rotation(self.prey.pos, prey_r),
             predator_velocity_mps=self._pred_velocity_world(), prey_velocity_mps=self.prey.vel.copy())
 
     def close(self) -> None:

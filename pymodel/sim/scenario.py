@@ -26,6 +26,7 @@ from pymodel.sim.prey import PATTERNS
 from pymodel.sim.scenes import ENVIRONMENTS
 
 SCENARIO_DIR = Path(__file__).resolve().parent / "scenarios"
+CAMERA_MOUNTS = ("rigid", "level")
 
 
 def _f(default: Any, lo: float | None = None, hi: float | None = None, choices: tuple | None = None,
@@ -69,6 +70,9 @@ class PredatorSpec:
     yaw_rate_max_rps: float = _f(3.0, 0.0, 20.0, doc="yaw-rate limit")
     climb_max_mps: float = _f(3.0, 0.0, 20.0, doc="climb-rate limit")
     drag_per_s: float = _f(0.25, 0.0, 5.0, doc="linear drag per unit mass (steady cruise tilt)")
+    camera_mount: str = _f("rigid", choices=CAMERA_MOUNTS,
+                           doc="rigid: the camera and its IMU tilt with the airframe; level: a pitch-and-roll "
+                               "gimbal holds them level (the heading still follows the airframe)")
 
 
 @dataclass(frozen=True)

@@ -74,9 +74,11 @@ def test_render_rate_need_not_divide_the_imu_rate():
     assert {len(o.imu) for o in obs[1:]} == {4, 5}
 
 
-def _integrate_gyro(obs):
-    """Attitude from the gyro alone, starting at the true initial attitude."""
-    r = euler_to_matrix(obs[0].truth.predator.yaw, obs[0].truth.predator.pitch, obs[0].truth.predator.roll)
+def _integrate_gyro(obs, mount="predator"):
+    """Attitude from the gyro alone, starting at the true initial attitude of the airframe
+    ("predator") or of the camera that carries the IMU ("camera")."""
+    start = getattr(obs[0].truth, mount)
+    r = euler_to_matrix(start.yaw, start.pitch, start.roll)
     out = [r]
     for o in obs[1:]:
         for w in o.imu["gyro_rps"]:
@@ -209,6 +211,27 @@ def test_rendered_image_motion_matches_the_gyro_and_the_documented_signs():
         assert dy == pytest.approx(-f * math.tan(ang), rel=0.25), (dy, -f * math.tan(ang))
         flow = image_flow_rates(np.concatenate([o.imu for o in obs[2:12]])["gyro_rps"]).sum(0) * 1e-3 * f
         assert flow[1] == pytest.approx(dy, rel=0.25)
+
+
+def test_level_mount_keeps_the_airframe_pitch_out_of_the_image_and_the_gyro():
+    """Speeding up pitches the airframe nose-down. With ``camera_mount: level`` the camera and its
+    IMU stay level: the gyro integrates to the camera's attitude, its pitch rate stays at zero and
+    the scene does not jump up in the image (the rigid mount's case is the test above)."""
+    sc = _scenario("urban", depth_every=0, box_every=0)
+    sc = dataclasses.replace(sc, predator=dataclasses.replace(sc.predator, camera_mount="level"))
+    with ChaseSim(sc, 160, 120, imu_noise=False) as sim:
+        obs = [sim.reset()] + [sim.step(Command(15.0, 0.6, 0.0)) for _ in range(40)]
+    assert max(o.truth.predator.pitch for o in obs) > 0.2, "the airframe must pitch for the test to mean anything"
+    assert max(abs(o.truth.predator.roll) for o in obs) > 0.02
+    for o, r in zip(obs, _integrate_gyro(obs, "camera"), strict=True):
+        y, p, ro = matrix_to_euler(r)
+        assert abs(o.truth.camera.pitch) < 1e-9 and abs(o.truth.camera.roll) < 1e-9
+        assert abs(math.remainder(y - o.truth.camera.yaw, 2 * math.pi)) < 2e-3
+        assert abs(p) < 2e-3 and abs(ro) < 2e-3
+    gyro = np.concatenate([o.imu for o in obs[1:]])["gyro_rps"]
+    assert np.abs(gyro[:, :2]).max() < 2e-3  # int16 steps only: no pitch or roll rate
+    dx, dy = _shift(obs[1].rgb, obs[11].rgb, crop=0.4)
+    assert abs(dy) < 0.5, dy
 
 
 def _rgb_without_prey(sim, obs):
