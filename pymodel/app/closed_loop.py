@@ -51,7 +51,7 @@ class ChaseSettings:
     turn_compensation: bool = True  # pursuit: held positions corrected by the gyro yaw since their image
     search_after_s: float = 1.0  # pursuit: hover this long without a position before searching
     # pursuit: speed set-point slew, m/s^2 (0: none). Every step of the set-point pitches the airframe
-    # and its rigid camera; off with the authors' speed law (docs/closed_loop.md), 4 with the standoff
+    # (and a rigidly mounted camera); off with the authors' speed law (docs/closed_loop.md), 4 with the standoff
     speed_slew_mps2: float = 0.0
     # pursuit: the fastest forward speed, toward a far target (docs/closed_loop.md: 9 m/s kept the
     # near-fast prey, which flies 6-8 m/s, but pitched the far prey out of the view)

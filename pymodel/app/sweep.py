@@ -13,6 +13,7 @@ from __future__ import annotations
 
 import argparse
 import csv
+import hashlib
 import itertools
 import json
 import os
@@ -58,7 +59,8 @@ def point_key(p: dict[str, Any]) -> str:
 def point_inputs(p: dict[str, Any]) -> str:
     """What a point's result depends on beyond its key: the CNN weights, the preset's values, the
     fusion hold the closed loop derives from the CNN latency (`closed_loop.fusion_hold_for`), the
-    version of the evaluation (`report.EVALUATION_VERSION`) and the pursuit's settings (with the
+    version of the evaluation (`report.EVALUATION_VERSION`), the scenario's loaded fields (a changed
+    file or simulator default, such as the camera mount) and the pursuit's settings (with the
     target track's gains).
 
     A finished point whose recorded inputs differ (retrained weights, a changed preset, another
@@ -76,12 +78,21 @@ def point_inputs(p: dict[str, Any]) -> str:
     cfg = SnnConfig(epoch_us=p["epoch_us"], **dict(preset))
     hold = fusion_hold_for(cfg, int(round(fpga_latency_ms(p["cnn_variant"]) * 1000)))
     inputs = f"weights:{weights} preset:{json.dumps(preset)} hold:{hold} evaluation:{report.EVALUATION_VERSION}"
+    inputs += f" scenario:{scenario_digest(p['scenario'])}"
     pursuit = p.get("pursuit", "authors")  # the authors' pursuit keeps the inputs of older points
     if pursuit != "authors":
         inputs += f" pursuit:{json.dumps(PURSUITS[pursuit], sort_keys=True)}"
     if PURSUITS[pursuit].get("target_track"):
         inputs += f" track:{json.dumps(asdict(target_track.TrackGains()), sort_keys=True)}"
     return inputs
+
+
+def scenario_digest(name: str) -> str:
+    """A short hash of every field of the loaded scenario (its file path left out)."""
+    from pymodel.sim.scenario import load_scenario
+
+    fields = {k: v for k, v in asdict(load_scenario(name)).items() if k != "source"}
+    return hashlib.sha256(json.dumps(fields, sort_keys=True).encode()).hexdigest()[:16]
 
 
 def finished_row(p: dict[str, Any], out: Path, inputs: str) -> dict[str, Any] | None:

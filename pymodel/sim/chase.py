@@ -9,7 +9,7 @@ tick poses: gyro = log(R_{k-1}^T R_k) / dt, accelerometer = R_k^T (second differ
 model (pymodel.sim.imu) is then applied.
 
 IMU axes = camera FLU: x forward (the optical axis), y left, z up; the IMU sits on the camera, which is
-the airframe's body frame with the default rigid mount (``predator.camera_mount``). For the camera:
+the airframe's body frame with the rigid mount (``predator.camera_mount``). For the camera:
 gyro z > 0 (yaw left) moves the scene RIGHT in the image (+x flow ~ +f * gyro_z near the centre);
 gyro y > 0 (pitch nose down) moves the scene UP (-y flow ~ -f * gyro_y); gyro x is roll about
 the optical axis. Image x is to the right, y down, f = (W/2) / tan(40 deg).

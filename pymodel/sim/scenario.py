@@ -70,7 +70,7 @@ class PredatorSpec:
     yaw_rate_max_rps: float = _f(3.0, 0.0, 20.0, doc="yaw-rate limit")
     climb_max_mps: float = _f(3.0, 0.0, 20.0, doc="climb-rate limit")
     drag_per_s: float = _f(0.25, 0.0, 5.0, doc="linear drag per unit mass (steady cruise tilt)")
-    camera_mount: str = _f("rigid", choices=CAMERA_MOUNTS,
+    camera_mount: str = _f("level", choices=CAMERA_MOUNTS,
                            doc="rigid: the camera and its IMU tilt with the airframe; level: a pitch-and-roll "
                                "gimbal holds them level (the heading still follows the airframe)")
 

@@ -136,7 +136,10 @@ def test_the_track_pursuit_steers_by_the_target_track_and_slews_its_speed(chase)
 
     log, detector = chase
     assert log.stats["track"]["acquisitions"] == 0  # ChaseSettings' defaults: the authors' pursuit, no track
-    tracked = run_chase(load_scenario("default"), 0, dataclasses.replace(SETTINGS, **PURSUITS["track"]), detector)
+    # 320 x 240: at 160 x 120 the 8 m prey is about 4 px wide, and googlenet_yolo (trained at 640 x 480)
+    # scores it below the track's 0.4 acquisition score in most frames
+    tracked = run_chase(load_scenario("default"), 0,
+                        dataclasses.replace(SETTINGS, width=320, height=240, **PURSUITS["track"]), detector)
     assert tracked.stats["track"]["acquisitions"] >= 1 and tracked.stats["track"]["accepted"] > 0
     # the authors' law steps to ~5 m/s toward the small far box at once; the track pursuit's set-point
     # moves at most 4 m/s^2 x 5 ms per 200 Hz step

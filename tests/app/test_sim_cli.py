@@ -28,7 +28,7 @@ def test_a_short_sim_writes_the_report_with_the_issue_keys_and_the_default_pursu
     # 300 epochs of 1 ms, and a 301st when events fall at exactly the last step's time (the chase
     # closes it, as test_closed_loop checks): which one depends on the path the detector steers
     assert report["epochs"] in (300, 301) and report["events_dropped"] == 0
-    assert report["camera_mount"] == "rigid"
+    assert report["camera_mount"] == "level"  # the scenario default
     pursuit = report["pursuit"]
     assert pursuit["mode"] == "track" and pursuit["track_gains"]["acquire_score"] == 0.4
     assert set(pursuit["track"]) == {"acquisitions", "switches", "losses", "accepted", "rejected"}
@@ -40,8 +40,8 @@ def test_the_authors_pursuit_reports_no_track_and_the_camera_mount_option_overri
 
     out = tmp_path / "run"
     assert main(["sim", "--duration", "0.1", "--width", "160", "--height", "120", "--rtl-epochs", "0",
-                 "--no-video", "--quiet", "--pursuit", "authors", "--camera-mount", "level", "--out", str(out)]) == 0
+                 "--no-video", "--quiet", "--pursuit", "authors", "--camera-mount", "rigid", "--out", str(out)]) == 0
     report = json.loads((out / "report.json").read_text())
     pursuit = report["pursuit"]  # it runs no target track
     assert pursuit["mode"] == "authors" and pursuit["track"] is None and pursuit["track_gains"] is None
-    assert report["camera_mount"] == "level"
+    assert report["camera_mount"] == "rigid"

@@ -83,6 +83,22 @@ def test_inputs_follow_the_hold_derived_from_the_cnn_latency(monkeypatch) -> Non
     assert "hold:216" in sweep.point_inputs(POINT)  # a slower CNN: a longer hold, so the point is stale
 
 
+def test_inputs_follow_the_scenario_definition(monkeypatch) -> None:
+    """A changed scenario field (here the simulator's camera mount) makes the stored point stale."""
+    from pymodel.sim import scenario
+
+    before = sweep.point_inputs(POINT)
+    assert sweep.point_inputs({**POINT, "scenario": "far"}) != before
+    real_load = scenario.load_scenario
+
+    def rigid(name):
+        sc = real_load(name)
+        return replace(sc, predator=replace(sc.predator, camera_mount="rigid"))
+
+    monkeypatch.setattr(scenario, "load_scenario", rigid)
+    assert sweep.point_inputs(POINT) != before
+
+
 def test_pursuit_is_part_of_key_and_inputs(monkeypatch) -> None:
     from pymodel.app import pursuit, target_track
     from pymodel.app.target_track import TrackGains

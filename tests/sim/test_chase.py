@@ -15,8 +15,10 @@ from pymodel.sim.kinematics import euler_to_matrix, matrix_to_euler
 W, H = 128, 96
 
 
-def _scenario(name="default", **sensors):
+def _scenario(name="default", camera_mount=None, **sensors):
     sc = load_scenario(name)
+    if camera_mount:
+        sc = dataclasses.replace(sc, predator=dataclasses.replace(sc.predator, camera_mount=camera_mount))
     return dataclasses.replace(sc, sensors=dataclasses.replace(sc.sensors, **sensors)) if sensors else sc
 
 
@@ -92,8 +94,9 @@ def _integrate_gyro(obs, mount="predator"):
 
 @pytest.fixture(scope="module")
 def noiseless_run():
-    """2 s of a manoeuvring flight with an ideal (quantised-only) IMU, shared by the tests below."""
-    with ChaseSim(_scenario(depth_every=0, box_every=0), 64, 48, imu_noise=False) as sim:
+    """2 s of a manoeuvring flight with an ideal (quantised-only) IMU, shared by the tests below; the
+    rigid mount, so the IMU measures the airframe."""
+    with ChaseSim(_scenario(camera_mount="rigid", depth_every=0, box_every=0), 64, 48, imu_noise=False) as sim:
         return [sim.reset()] + [sim.step(_cmd(k)) for k in range(400)]
 
 
@@ -116,14 +119,14 @@ def test_noisy_gyro_stays_within_the_noise_model():
     with ChaseSim(sc, 64, 48, seed=11) as sim:
         obs = [sim.reset()] + [sim.step(_cmd(k)) for k in range(400)]
         spec, model = sim.imu_spec, sim.imu_model
-    rs = _integrate_gyro(obs)
+    rs = _integrate_gyro(obs, "camera")
     sig = spec.gyro_noise_dps_rthz * math.pi / 180  # rad/sqrt(s): white-noise angle random walk
     b_max = spec.gyro_bias_dps * math.pi / 180 + 0.01
     worst = 0.0
     for o, r in zip(obs, rs, strict=True):
         t = o.t_us * 1e-6
-        err = abs(math.remainder(matrix_to_euler(r)[0] - o.truth.predator.yaw, 2 * math.pi))
-        turned = abs(o.truth.predator.yaw - obs[0].truth.predator.yaw)
+        err = abs(math.remainder(matrix_to_euler(r)[0] - o.truth.camera.yaw, 2 * math.pi))
+        turned = abs(o.truth.camera.yaw - obs[0].truth.camera.yaw)
         bound = b_max * t + spec.gyro_scale_tol * 2 * turned + 5 * sig * math.sqrt(t) + 2e-3
         assert err <= bound, f"t={t:.3f}: yaw error {err:.4f} rad > noise-model bound {bound:.4f}"
         worst = max(worst, err)
@@ -189,7 +192,7 @@ def test_rendered_image_motion_matches_the_gyro_and_the_documented_signs():
     dx, dy = _shift(tex, np.roll(tex, (2, 3), axis=(0, 1)))
     assert dx == pytest.approx(3, abs=0.2) and dy == pytest.approx(2, abs=0.2)
 
-    sc = _scenario("urban", depth_every=0, box_every=0)
+    sc = _scenario("urban", camera_mount="rigid", depth_every=0, box_every=0)
     with ChaseSim(sc, 160, 120, imu_noise=False) as sim:
         f = sim.f_px
         obs = [sim.reset()] + [sim.step(Command(0.0, 1.0, 0.0)) for _ in range(120)]
@@ -217,8 +220,7 @@ def test_level_mount_keeps_the_airframe_pitch_out_of_the_image_and_the_gyro():
     """Speeding up pitches the airframe nose-down. With ``camera_mount: level`` the camera and its
     IMU stay level: the gyro integrates to the camera's attitude, its pitch rate stays at zero and
     the scene does not jump up in the image (the rigid mount's case is the test above)."""
-    sc = _scenario("urban", depth_every=0, box_every=0)
-    sc = dataclasses.replace(sc, predator=dataclasses.replace(sc.predator, camera_mount="level"))
+    sc = _scenario("urban", camera_mount="level", depth_every=0, box_every=0)
     with ChaseSim(sc, 160, 120, imu_noise=False) as sim:
         obs = [sim.reset()] + [sim.step(Command(15.0, 0.6, 0.0)) for _ in range(40)]
     assert max(o.truth.predator.pitch for o in obs) > 0.2, "the airframe must pitch for the test to mean anything"
@@ -236,7 +238,7 @@ def test_level_mount_keeps_the_airframe_pitch_out_of_the_image_and_the_gyro():
 
 def _rgb_without_prey(sim, obs):
     """Re-render the same instant with the prey moved far below the ground."""
-    tp, ty = obs.truth.predator, obs.truth.prey
+    tp, ty = obs.truth.camera, obs.truth.prey
     sim.renderer.set_poses(tp.pos, euler_to_matrix(tp.yaw, tp.pitch, tp.roll), ty.pos - [0, 0, 500.0],
                            euler_to_matrix(ty.yaw, ty.pitch, ty.roll), sim.prey.rotor)
     return sim.renderer.render_rgb()
