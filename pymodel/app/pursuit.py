@@ -20,8 +20,8 @@ confident CNN fix may take a few frames; spinning at once turns it out of view).
 The forward-speed set-point changes at most `speed_slew_mps2`: a multirotor pitches nose-down to
 accelerate (pymodel/sim/predator.py: pitch = atan((a + drag v) / g)), and a step from hover to 5 m/s
 tilts a rigidly mounted camera (``camera_mount: rigid``; the default level mount stays level) by its
-30 deg limit, which moves a target near the horizon out of the top of the 32 deg half-height of the view. On the DEV chases that start from hover, that is how
-the prey left the view in the first 0.3 s; 1.5 m/s^2 keeps the pitch below about 16 deg at 5 m/s
+30 deg limit, which moves a target near the horizon out of the top of the 32 deg half-height of the
+view. On the DEV chases that start from hover (rigid mount), that is how the prey left the view in the first 0.3 s; 1.5 m/s^2 keeps the pitch below about 16 deg at 5 m/s
 (`--pursuit track` uses 4 m/s^2 with the standoff law: PURSUITS below, docs/closed_loop.md).
 
 A held position (no new CNN or SNN fix this epoch) is a pixel of an older image: `turned_rad`, the

@@ -13,8 +13,9 @@ constants), integrated exactly for a command held over each sub-step dt:
     position: d/dt (x, y) = v_f (cos yaw, sin yaw), dz/dt = v_z;  yaw integrates r.
 
 With a rigid camera mount (``predator.camera_mount: rigid``) the tilt shows up in the images and in
-the gyro, ego-motion the SNN has to reject; the default level mount keeps it out (pymodel/sim/chase.py). A geofence keeps the drone inside the scene's flight box (the
-position is clamped; clamped sub-steps are counted).
+the gyro, ego-motion the SNN has to reject; the default level mount keeps it out
+(pymodel/sim/chase.py). A geofence keeps the drone inside the scene's flight box (the position is
+clamped; clamped sub-steps are counted).
 """
 
 from __future__ import annotations
