@@ -78,7 +78,8 @@ class ChaseLog:
     result: SnnResult
     step_t_us: np.ndarray
     truth_xy: np.ndarray  # (n_steps, 2) projected prey centre
-    truth_in_view: np.ndarray
+    truth_in_view: np.ndarray  # centre in the image and not occluded (pymodel.sim.chase.Truth.in_view)
+    truth_occluded: np.ndarray  # a scene geom on the sight line to the prey's centre
     truth_box: list  # per step: (x0, y0, x1, y1) or None
     prey_distance_m: np.ndarray
     predator_pos: np.ndarray  # (n_steps, 3)
@@ -195,7 +196,7 @@ def run_chase(scenario, seed: int, settings: ChaseSettings = ChaseSettings(), de
     fix_yaw = 0.0
     last_cnn_frame_t = 0
     last_cnn = None  # the last CNN result in the stream (a Detection or None)
-    log_t, log_xy, log_view, log_box, log_dist, log_pred, log_prey, log_cmd = [], [], [], [], [], [], [], []
+    log_t, log_xy, log_view, log_occ, log_box, log_dist, log_pred, log_prey, log_cmd = ([] for _ in range(9))
     cnn_cpu_s = 0.0
     wall = {"sim_s": 0.0, "emulator_s": 0.0, "snn_s": 0.0}
 
@@ -204,6 +205,7 @@ def run_chase(scenario, seed: int, settings: ChaseSettings = ChaseSettings(), de
         log_t.append(o.t_us - t_origin)
         log_xy.append(tr.prey_center_px)
         log_view.append(tr.in_view)
+        log_occ.append(tr.occluded)
         log_box.append(tr.prey_box_px)
         log_dist.append(tr.prey_distance_m)
         log_pred.append(tr.predator.pos)
@@ -332,7 +334,7 @@ def run_chase(scenario, seed: int, settings: ChaseSettings = ChaseSettings(), de
     return ChaseLog(
         settings=settings, snn_cfg=cfg, records=records, depth_maps=maps, result=result,
         step_t_us=np.asarray(log_t, np.int64), truth_xy=np.asarray(log_xy, np.float64),
-        truth_in_view=np.asarray(log_view, bool), truth_box=log_box, prey_distance_m=np.asarray(log_dist),
+        truth_in_view=np.asarray(log_view, bool), truth_occluded=np.asarray(log_occ, bool), truth_box=log_box, prey_distance_m=np.asarray(log_dist),
         predator_pos=np.asarray(log_pred), prey_pos=np.asarray(log_prey),
         commands=np.asarray(log_cmd, np.float64).reshape(-1, 3), frames=frames, video=video,
         cnn_calls=cnn_calls, detections=detections, stats=stats,

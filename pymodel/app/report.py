@@ -43,6 +43,7 @@ def evaluate(log, detector) -> tuple[dict[str, Any], dict[str, Track]]:
         "duration_s": duration_s,
         "outputs_per_s": len(epochs) / duration_s if duration_s else float("nan"),
         "prey_in_view_fraction": float(np.mean(log.truth_in_view)) if log.truth_in_view.size else float("nan"),
+        "prey_occluded_fraction": float(np.mean(log.truth_occluded)) if log.truth_occluded.size else float("nan"),
         "median_err_px": summary["fused"]["median_err_px"],
         "vibe_cpu_ms_per_frame": vibe_ms,
     }

@@ -18,6 +18,7 @@ from pathlib import Path
 from typing import Any
 
 from pymodel.app.pursuit import DEFAULT_PURSUIT, PURSUITS, PursuitGains
+from pymodel.sim import SIMULATOR_VERSION
 from pymodel.sim.scenario import CAMERA_MOUNTS
 
 REPO = Path(__file__).resolve().parents[2]
@@ -137,6 +138,7 @@ def run_and_report(scenario, name: str, args: argparse.Namespace, out: Path) -> 
         "snn_set": sets,
         "cruise_speed_mps": settings.cruise_speed_mps,
         "camera_mount": scenario.predator.camera_mount,
+        "simulator_version": SIMULATOR_VERSION,
         "pursuit": {"mode": pursuit, "standoff_m": settings.standoff_m,
                     "speed_slew_mps2": settings.speed_slew_mps2, "target_track": settings.target_track,
                     "track_gains": asdict(TrackGains()) if settings.target_track else None,
@@ -166,7 +168,7 @@ def run_and_report(scenario, name: str, args: argparse.Namespace, out: Path) -> 
                      _fmt(metrics[f"{m}_valid_rate"]), _fmt(metrics[f"{m}_median_err_px"])))
     print(_table(rows))
     facts = [("quantity", "value")] + [(k, _fmt(report[k])) for k in (
-        "epochs", "epoch_us", "outputs_per_s", "prey_in_view_fraction", "events_in", "events_dropped",
+        "epochs", "epoch_us", "outputs_per_s", "prey_in_view_fraction", "prey_occluded_fraction", "events_in", "events_dropped",
         "rtl_bit_exact", "rtl_epochs_compared", "rtl_cycles_per_event", "rtl_epoch_end_cycles", "wall_s")]
     print(_table(facts))
     print(f"wrote {out}/ (report.json, trajectories.png, errors.png, accuracy.png, event_frame.png"

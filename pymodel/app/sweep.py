@@ -60,8 +60,8 @@ def point_inputs(p: dict[str, Any]) -> str:
     """What a point's result depends on beyond its key: the CNN weights, the preset's values, the
     fusion hold the closed loop derives from the CNN latency (`closed_loop.fusion_hold_for`), the
     version of the evaluation (`report.EVALUATION_VERSION`), the scenario's loaded fields (a changed
-    file or simulator default, such as the camera mount) and the pursuit's settings (with the
-    target track's gains).
+    file or simulator default, such as the camera mount) with `pymodel.sim.SIMULATOR_VERSION`, and
+    the pursuit's settings (with the target track's gains).
 
     A finished point whose recorded inputs differ (retrained weights, a changed preset, another
     scoring) is stale and runs again, so a resumed sweep never mixes results of two models.
@@ -88,10 +88,13 @@ def point_inputs(p: dict[str, Any]) -> str:
 
 
 def scenario_digest(name: str) -> str:
-    """A short hash of every field of the loaded scenario (its file path left out)."""
+    """A short hash of every field of the loaded scenario (its file path left out) and of the
+    simulator's version."""
+    from pymodel.sim import SIMULATOR_VERSION
     from pymodel.sim.scenario import load_scenario
 
     fields = {k: v for k, v in asdict(load_scenario(name)).items() if k != "source"}
+    fields["simulator_version"] = SIMULATOR_VERSION
     return hashlib.sha256(json.dumps(fields, sort_keys=True).encode()).hexdigest()[:16]
 
 

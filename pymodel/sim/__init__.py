@@ -24,7 +24,12 @@ _EXPORTS = {
     "scenario_from_dict": "pymodel.sim.scenario", "shipped_scenarios": "pymodel.sim.scenario",
 }
 
-__all__ = sorted(_EXPORTS)
+__all__ = sorted([*_EXPORTS, "SIMULATOR_VERSION"])
+
+# bump when the same scenario and seed fly a different chase or score its truth differently, so a
+# resumed sweep reruns its points (2: the prey steers around obstacles; "in view" needs a clear
+# sight line to the prey)
+SIMULATOR_VERSION = 2
 
 if TYPE_CHECKING:  # pragma: no cover - for type checkers and IDEs only
     from pymodel.sim.chase import ChaseSim, Observation, Pose, Truth, image_flow_rates  # noqa: F401

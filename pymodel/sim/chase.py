@@ -54,7 +54,8 @@ class Truth:
     prey_box_px: tuple[int, int, int, int] | None  # x0, y0, x1, y1 (x1, y1 exclusive) or None
     box_rendered: bool  # False: no segmentation render this step, prey_box_px is None for that reason
     prey_pixels: int  # visible prey pixels in the segmentation (0 if not rendered)
-    in_view: bool  # projected centre inside the image and in front of the camera
+    in_view: bool  # projected centre in front of the camera, inside the image, and not occluded
+    occluded: bool  # a scene geom lies on the sight line from the camera to the prey's centre
     prey_distance_m: float  # Euclidean distance camera -> prey centre
     prey_depth_m: float  # z-depth along the optical axis (negative: behind)
     predator: Pose  # the airframe
@@ -114,6 +115,7 @@ class ChaseSim:
         layout = self.seed if sc.layout_seed < 0 else sc.layout_seed
         self.scene = build_scene(sc.environment, layout, width, height, sc.clutter, keep)
         self.renderer = SceneRenderer(self.scene, width, height)
+        self.obstacles = self.renderer.static_boxes(min_top_m=self.scene.bounds[4])  # what reaches the flight box
         self._apply_lighting()
         self.f_px = camera_focal_px(width)
         self.response = ResponseModel(
@@ -156,7 +158,7 @@ class ChaseSim:
             period_s=pp.period_s, radius_m=pp.radius_m, climb_deg=pp.climb_deg, noise_mps=pp.noise_mps,
             evade_radius_m=pp.evade_radius_m, jink_min_s=pp.jink_min_s, jink_max_s=pp.jink_max_s,
             speed_range=pp.speed_mps, acc_max_mps2=pp.acc_max_mps2, rotor_hz=pp.rotor_hz)
-        self.prey_motion = PreyMotion(self.prey_params, r_prey, self.scene.bounds)
+        self.prey_motion = PreyMotion(self.prey_params, r_prey, self.scene.bounds, self.obstacles)
         heading = math.radians(sc.predator.heading_deg)
         self.pred = PredatorState(self._pred_start.copy(), heading, v_f=sc.predator.initial_speed_mps)
         v0 = speed * direction if pp.pattern != "circular" else speed * _unit(math.atan2(direction[1], direction[0]))
@@ -175,7 +177,8 @@ class ChaseSim:
         self._next_frame_us = 0
         self._recent = deque(maxlen=self._blur_n)
         self._last_depth_t: int | None = None
-        self.stats = {"geofence_substeps": 0, "imu_saturated": 0, "prey_reflections": 0, "frames": 0,
+        self.stats = {"geofence_substeps": 0, "imu_saturated": 0, "prey_reflections": 0, "prey_obstacle_turns": 0,
+                      "prey_inside_obstacle_steps": 0, "predator_inside_obstacle_steps": 0, "prey_occluded_steps": 0, "frames": 0,
                       "depth_renders": 0, "box_renders": 0}
         self._started = True
         return self._observe(np.zeros(0, IMU_DTYPE))
@@ -223,6 +226,10 @@ class ChaseSim:
                                      np.asarray(acc).reshape(-1, 3))
         self.stats["imu_saturated"] = self.imu_model.saturated
         self.stats["prey_reflections"] = self.prey_motion.reflections
+        self.stats["prey_obstacle_turns"] = self.prey_motion.obstacle_turns
+        self.stats["prey_inside_obstacle_steps"] += int(len(self.obstacles.containing(self.prey.pos)) > 0)
+        # the predator does not avoid obstacles (its pursuit has no map): count, do not hide, its flights through them
+        self.stats["predator_inside_obstacle_steps"] += int(len(self.obstacles.containing(self.pred.pos)) > 0)
         return self._observe(imu)
 
     def _ideal_imu(self) -> tuple[np.ndarray, np.ndarray]:
@@ -289,7 +296,9 @@ class ChaseSim:
 
     def _truth(self, cam_pos, cam_r, pred_r, prey_r, mask, rendered) -> Truth:
         u, v, z = self.project(self.prey.pos, cam_pos, cam_r)
-        in_view = bool(z > 0 and 0 <= u < self.width and 0 <= v < self.height)
+        occluded = self.renderer.prey_occluded(cam_pos)
+        self.stats["prey_occluded_steps"] += int(occluded)
+        in_view = bool(z > 0 and 0 <= u < self.width and 0 <= v < self.height and not occluded)
         box, npx = None, 0
         if mask is not None:
             rows = np.flatnonzero(mask.any(1))
@@ -299,7 +308,7 @@ class ChaseSim:
                 npx = int(np.count_nonzero(mask[rows[0]:rows[-1] + 1]))
         return Truth(
             prey_center_px=(float(u), float(v)), prey_box_px=box, box_rendered=rendered, prey_pixels=npx,
-            in_view=in_view, prey_distance_m=float(np.linalg.norm(self.prey.pos - cam_pos)), prey_depth_m=z,
+            in_view=in_view, occluded=occluded, prey_distance_m=float(np.linalg.norm(self.prey.pos - cam_pos)), prey_depth_m=z,
             predator=Pose.from_rotation(self.pred.pos, pred_r),
             camera=Pose.from_rotation(self.pred.pos, self._camera_rotation()), prey=Pose.from_rotation(self.prey.pos, prey_r),
             predator_velocity_mps=self._pred_velocity_world(), prey_velocity_mps=self.prey.vel.copy())

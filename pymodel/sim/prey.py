@@ -12,7 +12,11 @@ horizontal direction 90 deg left of d, t = time since start):
                prey also breaks sideways, perpendicular to the line of sight.
 The velocity follows v* with a first-order lag (tau) and an acceleration limit; the airframe yaws
 toward its horizontal velocity and tilts to produce its acceleration plus drag (thrust = body z).
-Near the flight box edges the travel direction is reflected (the prey stays in the scene).
+Near the flight box edges the travel direction is reflected (the prey stays in the scene), and so
+it is where the path ahead would enter a solid obstacle (a building, a tree, a rack: their bounding
+boxes grown by a clearance): the prey turns away from the face, as a drone with obstacle avoidance
+would, instead of flying through walls. The look-ahead is the distance it needs to reverse at its
+acceleration limit, plus its velocity lag.
 Rotors spin at a *rendered* rate (rotor_hz) low enough not to alias at the render rate.
 """
 
@@ -24,6 +28,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from pymodel.sim.kinematics import GRAVITY, euler_to_matrix, lag, wrap_angle
+from pymodel.sim.obstacles import Obstacles
 from pymodel.sim.scenes import ROTOR_DIRECTIONS
 
 PATTERNS = ("straight", "diagonal", "sinusoidal", "circular", "evasive")
@@ -47,6 +52,7 @@ class PreyParams:
     acc_max_mps2: float = 8.0
     drag_per_s: float = 0.3
     rotor_hz: float = 18.0
+    clearance_m: float = 1.2  # prey centre to an obstacle's box: its 0.35 m half-span plus a safety gap
 
 
 @dataclass
@@ -66,8 +72,9 @@ class PreyMotion:
     """Stateful pattern generator (the evasive jink schedule and the diagonal noise are random)."""
 
     def __init__(self, p: PreyParams, rng: np.random.Generator,
-                 bounds: tuple[float, float, float, float, float, float]):
+                 bounds: tuple[float, float, float, float, float, float], obstacles: Obstacles | None = None):
         self.p, self.rng, self.bounds = p, rng, bounds
+        self.obstacles = (obstacles or Obstacles.none()).inflated(p.clearance_m)
         d = np.asarray(p.direction, float)
         self.d = d / max(np.linalg.norm(d), 1e-9)
         self.speed = p.speed_mps
@@ -76,6 +83,7 @@ class PreyMotion:
         self.next_jink_t = 0.0 if p.pattern != "evasive" else float(rng.uniform(p.jink_min_s, p.jink_max_s))
         self.break_sign = 1.0
         self.reflections = 0
+        self.obstacle_turns = 0
 
     def _lateral(self) -> np.ndarray:
         h = np.array([self.d[0], self.d[1], 0.0])
@@ -121,7 +129,7 @@ class PreyMotion:
                     v = 0.4 * v + 0.9 * self.speed * self.break_sign * side / ns
         else:  # validated by the scenario loader; this is a programming error
             raise ValueError(f"unknown prey pattern {p.pattern!r}")
-        return self._keep_inside(pos, v)
+        return self._avoid_obstacles(pos, self._keep_inside(pos, v))
 
     def _keep_inside(self, pos: np.ndarray, v: np.ndarray) -> np.ndarray:
         """Reflect the travel direction at the flight-box edges (margin 5 m horizontally, 0.5 m vertically)."""
@@ -135,6 +143,38 @@ class PreyMotion:
             elif pos[k] > hi[k] and v[k] > 0:
                 v[k], self.d[k] = -v[k], -abs(self.d[k])
                 self.reflections += 1
+        return v
+
+    def _avoid_obstacles(self, pos: np.ndarray, v: np.ndarray) -> np.ndarray:
+        """Reflect the velocity (and the travel direction) off the first obstacle face the path ahead
+        enters; inside a grown box, point the velocity out through the nearest face. Up to three
+        faces per call, for corners between buildings."""
+        obs = self.obstacles
+        if len(obs) == 0:
+            return v
+        v = v.copy()
+        for _ in range(3):
+            speed = float(np.linalg.norm(v))
+            if speed < 1e-6:
+                break
+            inside = obs.containing(pos)
+            if inside.size:
+                k = int(inside[0])
+                depth = np.concatenate([pos - obs.lo[k], obs.hi[k] - pos])  # to each face: -x -y -z +x +y +z
+                face = int(np.argmin(depth))
+                axis, out = face % 3, (1.0 if face >= 3 else -1.0)
+                if v[axis] * out >= 0:
+                    break  # already leaving
+            else:
+                look = speed * self.p.tau_s + speed * speed / (2.0 * self.p.acc_max_mps2)
+                hit = obs.first_hit(pos, v / speed, look)
+                if hit is None:
+                    break
+                axis = hit[1]
+                out = -math.copysign(1.0, v[axis])
+            v[axis] = -v[axis]
+            self.obstacle_turns += int(self.d[axis] * out < 0)  # the travel direction turns (once per face)
+            self.d[axis] = out * abs(self.d[axis])
         return v
 
     def step(self, s: PreyState, t: float, dt: float, predator_pos: np.ndarray) -> PreyState:

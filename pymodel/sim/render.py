@@ -24,6 +24,7 @@ import mujoco  # noqa: E402
 import numpy as np  # noqa: E402
 
 from pymodel.sim.kinematics import matrix_to_quat  # noqa: E402
+from pymodel.sim.obstacles import Obstacles  # noqa: E402
 from pymodel.sim.scenes import PREY_PALETTES, SceneInfo  # noqa: E402
 
 
@@ -60,8 +61,10 @@ class SceneRenderer:
         self._pred_q = jadr("predator_root")
         self._rotor_q = [jadr(f"rotor{i}") for i in range(4)]
         prey_body = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_BODY, "prey")
+        self._predator_body = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_BODY, "predator")
         root = m.body_rootid[m.geom_bodyid]
         self.prey_geoms = np.flatnonzero(root == prey_body)
+        self._prey_geom_set = frozenset(int(g) for g in self.prey_geoms)
         self._prey_segids: np.ndarray | None = None
         self._rgb_buf = np.empty((height, width, 3), np.uint8)
         self._depth_buf = np.empty((height, width), np.float32)
@@ -104,6 +107,28 @@ class SceneRenderer:
     def camera_pose(self) -> tuple[np.ndarray, np.ndarray]:
         """World position and rotation (columns: camera x right, y up, z backwards) of the camera."""
         return self.data.cam_xpos[self._cam.fixedcamid].copy(), self.data.cam_xmat[self._cam.fixedcamid].reshape(3, 3).copy()
+
+    # --- geometry queries -----------------------------------------------------------------
+    def static_boxes(self, min_top_m: float) -> Obstacles:
+        """World axis-aligned bounding boxes of the scene's static geoms (all but planes) whose top
+        is above ``min_top_m``: lane markings, rocks and logs under the flight floor are left out."""
+        m, d = self.model, self.data
+        mujoco.mj_kinematics(m, d)
+        g = np.flatnonzero((m.geom_bodyid == 0) & (m.geom_type != mujoco.mjtGeom.mjGEOM_PLANE))
+        rot = d.geom_xmat[g].reshape(-1, 3, 3)
+        centre = d.geom_xpos[g] + np.einsum("nij,nj->ni", rot, m.geom_aabb[g, :3])
+        half = np.einsum("nij,nj->ni", np.abs(rot), m.geom_aabb[g, 3:])
+        keep = centre[:, 2] + half[:, 2] > min_top_m
+        return Obstacles(centre[keep] - half[keep], centre[keep] + half[keep])
+
+    def prey_occluded(self, eye: np.ndarray) -> bool:
+        """Whether some geom other than the prey's (and the predator's own) lies on the sight line
+        from ``eye`` to the prey's centre. Exact geometry (MuJoCo's ray cast), poses as last set."""
+        target = self.data.qpos[self._prey_q:self._prey_q + 3]
+        geom = np.full(1, -1, np.int32)
+        x = mujoco.mj_ray(self.model, self.data, np.asarray(eye, float), target - eye, None, True,
+                          self._predator_body, geom)
+        return bool(0.0 <= x < 1.0 and geom[0] not in self._prey_geom_set)
 
     # --- rendering ------------------------------------------------------------------------
     def _update(self) -> None:

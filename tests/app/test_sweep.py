@@ -84,7 +84,8 @@ def test_inputs_follow_the_hold_derived_from_the_cnn_latency(monkeypatch) -> Non
 
 
 def test_inputs_follow_the_scenario_definition(monkeypatch) -> None:
-    """A changed scenario field (here the simulator's camera mount) makes the stored point stale."""
+    """A changed scenario field (here the simulator's camera mount) or simulator version makes the
+    stored point stale."""
     from pymodel.sim import scenario
 
     before = sweep.point_inputs(POINT)
@@ -96,6 +97,13 @@ def test_inputs_follow_the_scenario_definition(monkeypatch) -> None:
         return replace(sc, predator=replace(sc.predator, camera_mount="rigid"))
 
     monkeypatch.setattr(scenario, "load_scenario", rigid)
+    assert sweep.point_inputs(POINT) != before
+    # and so does a new simulator version (a chase that flies differently from the same fields)
+    import pymodel.sim
+
+    monkeypatch.setattr(scenario, "load_scenario", real_load)
+    assert sweep.point_inputs(POINT) == before
+    monkeypatch.setattr(pymodel.sim, "SIMULATOR_VERSION", pymodel.sim.SIMULATOR_VERSION + 1)
     assert sweep.point_inputs(POINT) != before
 
 

@@ -342,3 +342,18 @@ def test_layout_seed_pins_the_scene_while_the_seed_still_varies_the_run():
     dense = dataclasses.replace(sc, clutter=2.0)
     with ChaseSim(dense, 64, 48) as c:
         assert c.scene.n_clutter > a.scene.n_clutter
+
+
+def test_the_prey_steers_around_buildings_and_hidden_prey_is_not_in_view():
+    """near-fast seed 0 weaves into a building at 4.75 s unless it avoids it (it did, before the
+    obstacle avoidance: 21 % of its chase inside walls, where no camera can see it)."""
+    with ChaseSim(_scenario("near-fast", depth_every=0, box_every=0), 64, 48, seed=0) as sim:
+        o = sim.reset()
+        for _ in range(int(6.0 * sim.render_hz)):
+            o = sim.step(Command(0.0, 0.0, 0.0))
+            assert sim.obstacles.containing(o.truth.prey.pos).size == 0, f"prey inside a wall at {o.t_us} us"
+            u, v = o.truth.prey_center_px
+            fov = o.truth.prey_depth_m > 0 and 0 <= u < 64 and 0 <= v < 48
+            assert o.truth.in_view == (fov and not o.truth.occluded)
+        assert sim.stats["prey_obstacle_turns"] >= 1 and sim.stats["prey_inside_obstacle_steps"] == 0
+        assert sim.stats["predator_inside_obstacle_steps"] == 0  # it hovers at the start, in the street

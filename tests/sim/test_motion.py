@@ -8,6 +8,7 @@ import numpy as np
 import pytest
 
 from pymodel.sim.kinematics import body_rate, euler_to_matrix, matrix_to_euler, matrix_to_quat, rotation_log
+from pymodel.sim.obstacles import Obstacles
 from pymodel.sim.predator import Command, PredatorState, ResponseModel, step_predator
 from pymodel.sim.prey import PreyMotion, PreyParams, PreyState
 
@@ -138,3 +139,48 @@ def test_prey_stays_inside_the_flight_box():
         st = m.step(st, k * 1e-3, 1e-3, np.array([-50.0, 0, 0]))
         assert -20 < st.pos[0] < 20 and -20 < st.pos[1] < 20 and 0.5 < st.pos[2] < 8.5
     assert m.reflections > 0
+
+
+def _fly_prey(p, obstacles, start, seconds, bounds=BIG):
+    m = PreyMotion(p, np.random.default_rng(0), bounds, obstacles)
+    st = PreyState(np.asarray(start, float), np.asarray(p.direction, float) * p.speed_mps, 0.0)
+    traj = []
+    for k in range(int(seconds * 1000)):
+        st = m.step(st, k * 1e-3, 1e-3, np.array([-50.0, 0, 0]))
+        traj.append(st.pos.copy())
+    return np.array(traj), m
+
+
+def test_prey_turns_away_from_a_wall_before_it_reaches_it():
+    wall = Obstacles(np.array([[20.0, -50.0, 0.0]]), np.array([[30.0, 50.0, 40.0]]))
+    p = PreyParams(pattern="straight", speed_mps=8.0, direction=(1.0, 0.0, 0.0))  # head-on, at its top speed
+    traj, m = _fly_prey(p, wall, (0.0, 0.0, 5.0), 6.0)
+    assert traj[:, 0].max() < 20.0 - 0.35, "the prey's body reached the wall"
+    assert m.obstacle_turns == 1 and traj[-1][0] < 5.0, "it flies back the way it came"
+    # the same flight without the wall goes through where the wall was
+    traj, m = _fly_prey(p, Obstacles.none(), (0.0, 0.0, 5.0), 6.0)
+    assert traj[-1][0] > 40.0 and m.obstacle_turns == 0
+
+
+def test_weaving_prey_stays_in_a_street_between_buildings_and_ignores_far_walls():
+    # a 16 m street along x between two rows of blocks, entered at 30 deg to its axis
+    rows = Obstacles(np.array([[-500.0, 8.0, 0.0], [-500.0, -500.0, 0.0]]), np.array([[500.0, 500.0, 30.0], [500.0, -8.0, 30.0]]))
+    d = (math.cos(math.radians(30)), math.sin(math.radians(30)), 0.0)
+    p = PreyParams(pattern="sinusoidal", speed_mps=7.0, direction=d, amplitude_m=1.5, period_s=2.5)
+    traj, m = _fly_prey(p, rows, (0.0, 0.0, 5.0), 20.0)
+    assert np.abs(traj[:, 1]).max() < 8.0 - 0.35 and m.obstacle_turns >= 3, "bounces between the facades"
+    assert traj[-1][0] > 100.0, "and still travels along the street"
+    # beside a wall farther than the look-ahead and the clearance, the path is the free one
+    far = Obstacles(np.array([[-500.0, 10.0, 0.0]]), np.array([[500.0, 20.0, 30.0]]))
+    p = PreyParams(pattern="straight", speed_mps=7.0, direction=(1.0, 0.0, 0.0))
+    a, m = _fly_prey(p, far, (0.0, 0.0, 5.0), 5.0)
+    b, _ = _fly_prey(p, Obstacles.none(), (0.0, 0.0, 5.0), 5.0)
+    np.testing.assert_array_equal(a, b)
+    assert m.obstacle_turns == 0
+
+
+def test_a_prey_started_inside_a_box_leaves_it_through_the_nearest_face():
+    box = Obstacles(np.array([[-10.0, -10.0, 0.0]]), np.array([[10.0, 2.0, 20.0]]))
+    p = PreyParams(pattern="straight", speed_mps=3.0, direction=(0.0, -1.0, 0.0))  # toward the far face
+    traj, m = _fly_prey(p, box, (0.0, 1.0, 5.0), 3.0)
+    assert traj[-1][1] > 2.0 + m.p.clearance_m and m.obstacle_turns == 1
