@@ -154,6 +154,7 @@ def run_and_report(scenario, name: str, args: argparse.Namespace, out: Path) -> 
         "cnn_inferences": log.stats["cnn_inferences"],
         "events_in": log.stats["events_in"],
         "snn_stats": {k: v for k, v in log.stats.items() if isinstance(v, int)},
+        "sim_stats": log.stats["sim"],  # the simulator's counters: geofence, reflections, obstacles, occlusion
         "chase_wall_s": t_chase,
     }
     print("[4/4] report", flush=True)

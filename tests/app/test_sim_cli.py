@@ -30,6 +30,7 @@ def test_a_short_sim_writes_the_report_with_the_issue_keys_and_the_default_pursu
     assert report["epochs"] in (300, 301) and report["events_dropped"] == 0
     assert report["camera_mount"] == "level"  # the scenario default
     assert report["simulator_version"] == 2 and 0.0 <= report["prey_occluded_fraction"] <= 1.0
+    assert report["sim_stats"]["prey_inside_obstacle_steps"] == 0 and report["sim_stats"]["frames"] >= 9
     pursuit = report["pursuit"]
     assert pursuit["mode"] == "track" and pursuit["track_gains"]["acquire_score"] == 0.4
     assert set(pursuit["track"]) == {"acquisitions", "switches", "losses", "accepted", "rejected"}
