@@ -48,16 +48,13 @@ class Obstacles:
             return None
         p, d = np.asarray(p, float), np.asarray(d, float)
         with np.errstate(divide="ignore", invalid="ignore"):
-            inv = 1.0 / d
-            t0 = (self.lo - p) * inv
-            t1 = (self.hi - p) * inv
-        near = np.where(np.isnan(t0), -np.inf, np.minimum(t0, t1))  # nan: d = 0 on a face plane
-        far = np.where(np.isnan(t1), np.inf, np.maximum(t0, t1))
-        # a zero direction component: inside the slab for all s, or never
+            t0 = (self.lo - p) / d
+            t1 = (self.hi - p) / d
+        # a zero direction component: inside that slab for every s, or for none
         flat = d == 0.0
         in_slab = (self.lo <= p) & (p <= self.hi)
-        near = np.where(flat, np.where(in_slab, -np.inf, np.inf), near)
-        far = np.where(flat, np.where(in_slab, np.inf, -np.inf), far)
+        near = np.where(flat, np.where(in_slab, -np.inf, np.inf), np.minimum(t0, t1))
+        far = np.where(flat, np.where(in_slab, np.inf, -np.inf), np.maximum(t0, t1))
         s_in = near.max(axis=1)
         s_out = far.min(axis=1)
         hit = (s_in <= s_out) & (s_in > 0.0) & (s_in <= length)
