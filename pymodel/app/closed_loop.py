@@ -334,7 +334,8 @@ def run_chase(scenario, seed: int, settings: ChaseSettings = ChaseSettings(), de
     return ChaseLog(
         settings=settings, snn_cfg=cfg, records=records, depth_maps=maps, result=result,
         step_t_us=np.asarray(log_t, np.int64), truth_xy=np.asarray(log_xy, np.float64),
-        truth_in_view=np.asarray(log_view, bool), truth_occluded=np.asarray(log_occ, bool), truth_box=log_box, prey_distance_m=np.asarray(log_dist),
+        truth_in_view=np.asarray(log_view, bool), truth_occluded=np.asarray(log_occ, bool), truth_box=log_box,
+        prey_distance_m=np.asarray(log_dist),
         predator_pos=np.asarray(log_pred), prey_pos=np.asarray(log_prey),
         commands=np.asarray(log_cmd, np.float64).reshape(-1, 3), frames=frames, video=video,
         cnn_calls=cnn_calls, detections=detections, stats=stats,

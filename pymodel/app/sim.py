@@ -169,7 +169,8 @@ def run_and_report(scenario, name: str, args: argparse.Namespace, out: Path) -> 
                      _fmt(metrics[f"{m}_valid_rate"]), _fmt(metrics[f"{m}_median_err_px"])))
     print(_table(rows))
     facts = [("quantity", "value")] + [(k, _fmt(report[k])) for k in (
-        "epochs", "epoch_us", "outputs_per_s", "prey_in_view_fraction", "prey_occluded_fraction", "events_in", "events_dropped",
+        "epochs", "epoch_us", "outputs_per_s", "prey_in_view_fraction", "prey_occluded_fraction", "events_in",
+        "events_dropped",
         "rtl_bit_exact", "rtl_epochs_compared", "rtl_cycles_per_event", "rtl_epoch_end_cycles", "wall_s")]
     print(_table(facts))
     print(f"wrote {out}/ (report.json, trajectories.png, errors.png, accuracy.png, event_frame.png"

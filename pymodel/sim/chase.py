@@ -178,8 +178,8 @@ class ChaseSim:
         self._recent = deque(maxlen=self._blur_n)
         self._last_depth_t: int | None = None
         self.stats = {"geofence_substeps": 0, "imu_saturated": 0, "prey_reflections": 0, "prey_obstacle_turns": 0,
-                      "prey_inside_obstacle_steps": 0, "predator_inside_obstacle_steps": 0, "prey_occluded_steps": 0, "frames": 0,
-                      "depth_renders": 0, "box_renders": 0}
+                      "prey_inside_obstacle_steps": 0, "predator_inside_obstacle_steps": 0, "prey_occluded_steps": 0,
+                      "frames": 0, "depth_renders": 0, "box_renders": 0}
         self._started = True
         return self._observe(np.zeros(0, IMU_DTYPE))
 
@@ -228,7 +228,7 @@ class ChaseSim:
         self.stats["prey_reflections"] = self.prey_motion.reflections
         self.stats["prey_obstacle_turns"] = self.prey_motion.obstacle_turns
         self.stats["prey_inside_obstacle_steps"] += int(len(self.obstacles.containing(self.prey.pos)) > 0)
-        # the predator does not avoid obstacles (its pursuit has no map): count, do not hide, its flights through them
+        # the predator does not avoid obstacles (its pursuit has no map): count its flights through them
         self.stats["predator_inside_obstacle_steps"] += int(len(self.obstacles.containing(self.pred.pos)) > 0)
         return self._observe(imu)
 
@@ -308,7 +308,8 @@ class ChaseSim:
                 npx = int(np.count_nonzero(mask[rows[0]:rows[-1] + 1]))
         return Truth(
             prey_center_px=(float(u), float(v)), prey_box_px=box, box_rendered=rendered, prey_pixels=npx,
-            in_view=in_view, occluded=occluded, prey_distance_m=float(np.linalg.norm(self.prey.pos - cam_pos)), prey_depth_m=z,
+            in_view=in_view, occluded=occluded, prey_distance_m=float(np.linalg.norm(self.prey.pos - cam_pos)),
+            prey_depth_m=z,
             predator=Pose.from_rotation(self.pred.pos, pred_r),
             camera=Pose.from_rotation(self.pred.pos, self._camera_rotation()), prey=Pose.from_rotation(self.prey.pos, prey_r),
             predator_velocity_mps=self._pred_velocity_world(), prey_velocity_mps=self.prey.vel.copy())

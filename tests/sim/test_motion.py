@@ -164,7 +164,8 @@ def test_prey_turns_away_from_a_wall_before_it_reaches_it():
 
 def test_weaving_prey_stays_in_a_street_between_buildings_and_ignores_far_walls():
     # a 16 m street along x between two rows of blocks, entered at 30 deg to its axis
-    rows = Obstacles(np.array([[-500.0, 8.0, 0.0], [-500.0, -500.0, 0.0]]), np.array([[500.0, 500.0, 30.0], [500.0, -8.0, 30.0]]))
+    rows = Obstacles(np.array([[-500.0, 8.0, 0.0], [-500.0, -500.0, 0.0]]),
+                     np.array([[500.0, 500.0, 30.0], [500.0, -8.0, 30.0]]))
     d = (math.cos(math.radians(30)), math.sin(math.radians(30)), 0.0)
     p = PreyParams(pattern="sinusoidal", speed_mps=7.0, direction=d, amplitude_m=1.5, period_s=2.5)
     traj, m = _fly_prey(p, rows, (0.0, 0.0, 5.0), 20.0)

@@ -28,7 +28,8 @@ def test_first_hit_finds_the_nearest_face_entered_and_its_axis():
 
 def test_first_hit_misses_parallel_paths_and_ignores_a_box_it_starts_in():
     assert TWO.first_hit(np.array([0.0, 1.5, 0.5]), np.array([1.0, 0, 0]), 10.0) is None  # passes beside
-    assert TWO.first_hit(np.array([0.0, 1.0, 0.5]), np.array([1.0, 0, 0]), 10.0)[2] == pytest.approx(2.0)  # grazes the face
+    grazing = TWO.first_hit(np.array([0.0, 1.0, 0.5]), np.array([1.0, 0, 0]), 10.0)  # along the y = 1 face
+    assert grazing[2] == pytest.approx(2.0)
     assert TWO.first_hit(np.array([2.5, 0.5, 0.5]), np.array([1.0, 0, 0]), 10.0)[0] == 1
     assert TWO.first_hit(np.array([0.0, 0.5, 0.5]), np.array([-1.0, 0, 0]), 10.0) is None  # flying away
     assert Obstacles.none().first_hit(np.zeros(3), np.array([1.0, 0, 0]), 10.0) is None
