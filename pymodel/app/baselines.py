@@ -13,7 +13,8 @@
   measured CPU time per frame is reported, but depends on the machine's load).
 - authors_compat: the authors' configuration of layers 1-4 and the fusion (SnnConfig's defaults on
   the run's sensor: `sensor_config`, with the fused run's CNN-latency hold: the hold is ours, not
-  the authors') replayed on the same record stream.
+  the authors') replayed on the same record stream, with each CNN result holding the detector's
+  top box (`closed_loop.top_box_records`: the target track may have sent the fused run another).
 """
 
 from __future__ import annotations

@@ -23,8 +23,8 @@ from tqdm import tqdm
 
 from pymodel.app.baselines import CNN_ONLY_SCORE_THRESHOLD
 from pymodel.app.pursuit import PursuitGains, PursuitState, pursuit_command
-from pymodel.app.target_track import Fix, TrackGains, TrackState, track_step
-from pymodel.config import SCORE_BITS, Phase, SnnConfig
+from pymodel.app.target_track import Fix, TrackGains, TrackState, pick_box, track_step
+from pymodel.config import SCORE_BITS, Phase, RecordKind, SnnConfig
 from pymodel.snn import records as R
 from pymodel.snn.event_model import EventModel
 from pymodel.snn.pipeline import SnnResult, concat_results
@@ -66,7 +66,8 @@ class CnnCall:
     t_request_us: int
     t_result_us: int
     frame_index: int
-    detection: Any  # pymodel.cnn Detection above the fusion's score threshold, or None
+    detection: Any  # the Detection sent to the fusion if above its score threshold, else None
+    top: Any = None  # the detector's top box above the cache threshold (ChaseLog.detections), or None
 
 
 @dataclass
@@ -111,6 +112,24 @@ def detection_record(t_us: int, det) -> np.ndarray:
         return R.cnn_records([t_us], [0], [0], [0], [0])
     return R.cnn_records([t_us], [int(round(det.cx))], [int(round(det.cy))], [int(round(det.w * det.h))],
                          [score_q(det.score)])
+
+
+def boxes_above(detector, frame: np.ndarray, threshold: float) -> list:
+    """The frame's boxes scored strictly above `threshold`, best first (the first is Detector.top1's)."""
+    return [b for b in detector.detect(frame, min_score=min(threshold, detector.min_score)) if b.score > threshold]
+
+
+def top_box_records(log: ChaseLog) -> np.ndarray:
+    """The chase's record stream with every CNN result holding the detector's top box, as the
+    authors' fusion would have received it (the target track may have sent another box)."""
+    rec = log.records.copy()
+    at = np.flatnonzero(rec["kind"] == RecordKind.CNN)
+    calls = log.cnn_calls[: len(at)]  # results enter the stream in the order of their calls
+    if len(calls) != len(at) or any(c.t_result_us != int(rec["t"][j]) for j, c in zip(at, calls)):
+        raise RuntimeError("the chase's CNN records do not match its CNN calls")
+    for j, call in zip(at, calls):
+        rec[j] = detection_record(call.t_result_us, call.top)[0]
+    return rec
 
 
 def fusion_hold_for(cfg: SnnConfig, cnn_latency_us: int) -> int:
@@ -181,6 +200,8 @@ def run_chase(scenario, seed: int, settings: ChaseSettings = ChaseSettings(), de
     video: list[tuple[int, np.ndarray]] = []
     cnn_calls: list[CnnCall] = []
     detections: dict[int, Any] = {}
+    frame_boxes: dict[int, list] = {}  # frame index -> its boxes above the cache threshold, best first
+    picks = 0  # CNN results for which the target track picked a box other than the top one
     pending: list[tuple[int, Any, int]] = []  # (t_result, detection, frame time) not yet in the stream
     busy_until = -1
     requests = dropped_requests = 0
@@ -280,17 +301,26 @@ def run_chase(scenario, seed: int, settings: ChaseSettings = ChaseSettings(), de
                 continue
             if fi not in detections:
                 c0 = time.perf_counter()
-                detections[fi] = detector.top1(frames[fi][1], score_threshold=cache_threshold)
+                frame_boxes[fi] = boxes_above(detector, frames[fi][1], cache_threshold)
                 cnn_cpu_s += time.perf_counter() - c0
+                detections[fi] = frame_boxes[fi][0] if frame_boxes[fi] else None
             # the record carries the box and its score: the fusion applies its own threshold (a box
             # at or below it clears the lock exactly like no box), and a replay with another
-            # threshold (the authors' baseline) sees what the detector said
-            raw = detections[fi]
+            # threshold sees what the detector said
+            top = raw = detections[fi]
+            if settings.target_track:  # the track's pick among the boxes the fusion would accept
+                frame_t = frames[fi][0]
+                yaw = float(np.interp(frame_t, yaw_t, yaw_cum))
+                boxes = [b for b in frame_boxes[fi] if b.score > cfg.cnn_score_threshold]
+                fixes = [Fix(b.cx, b.cy, frame_t / 1e6, yaw, b.score, b.w * b.h) for b in boxes]
+                if boxes:
+                    raw = boxes[pick_box(track_gains, track, fixes, cfg.width, cfg.height, cfg.f_px)]
+                    picks += raw is not top
             det = raw if raw is not None and raw.score > cfg.cnn_score_threshold else None
             t_res = t_req + latency_us
             busy_until = t_res
             pending.append((t_res, raw, frames[fi][0]))
-            cnn_calls.append(CnnCall(t_req, t_res, fi, det))
+            cnn_calls.append(CnnCall(t_req, t_res, fi, det, top))
         new_fix = None
         if res.epochs.size:
             last = res.epochs[-1]
@@ -328,7 +358,8 @@ def run_chase(scenario, seed: int, settings: ChaseSettings = ChaseSettings(), de
         "cnn_variant": detector.variant, "cnn_latency_us": latency_us, "cnn_requests": requests,
         "cnn_requests_dropped_busy": dropped_requests, "cnn_inferences": len(cnn_calls),
         "cnn_cpu_s": cnn_cpu_s, **wall, "emulator": dict(emu.stats) if hasattr(emu, "stats") else {},
-        "track": {k: getattr(track, k) for k in ("acquisitions", "switches", "losses", "accepted", "rejected")},
+        "track": {**{k: getattr(track, k) for k in ("acquisitions", "switches", "losses", "accepted", "rejected")},
+                  "cnn_picks": picks},
         "sim": dict(getattr(sim, "stats", {})),
     })
     return ChaseLog(

@@ -9,6 +9,7 @@ from typing import Any
 import numpy as np
 
 from pymodel.app import baselines
+from pymodel.app.closed_loop import top_box_records
 from pymodel.app.metrics import Track, summarize
 from pymodel.atomic import atomic_output, write_text
 
@@ -32,7 +33,7 @@ def evaluate(log, detector) -> tuple[dict[str, Any], dict[str, Track]]:
     }
     tracks["vibe"], vibe_ms = baselines.background_subtraction(log.frames, t_end)
     auth = baselines.authors_config(log.snn_cfg, log.stats["cnn_latency_us"])
-    compat = baselines.authors_compat(log.records, log.depth_maps, auth)
+    compat = baselines.authors_compat(top_box_records(log), log.depth_maps, auth)
     tracks["authors"] = baselines.fused(compat[: len(epochs)]) if len(compat) >= len(epochs) else Track(
         np.zeros(len(epochs), bool), np.zeros(len(epochs)), np.zeros(len(epochs)))
     summary = {name: summarize(tr, truth_xy, in_view) for name, tr in tracks.items()}

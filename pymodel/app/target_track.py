@@ -18,7 +18,12 @@ docs/closed_loop.md ran off that way). The track keeps the target's bearing inst
   what stays the CNN's top box, so a false alarm locked on while the prey was far and weakly
   detected does not keep the predator once the prey is the top box again;
 - when the newest accepted image is older than `coast_s` the track is lost (the closed loop then
-  steers by the last fused position, as the authors' pursuit does).
+  steers by the last fused position, as the authors' pursuit does);
+- while it runs, it also picks the CNN box the fusion receives (`pick_box`, a gated association):
+  the best box of the frame inside the gate, not the detector's top box. In the near-fast chase of
+  seed 0 the top box lay on a steady false alarm for up to a second at a time while the prey's box
+  came second (docs/closed_loop.md); the fusion, which takes one box, then moved to the false
+  alarm, and so did the track after `acquire_frames` frames.
 
 Angles are world azimuths (+ left) taken with the gyro-integrated yaw at the fix's image, so the
 predator's own turns do not move a world-fixed target out of the gate, and the pixel's elevation
@@ -41,6 +46,7 @@ class TrackGains:
     gate_rad: float = 0.15  # 8.6 deg: 57 px at the centre of the 640 px view
     gate_growth_rps: float = 1.0
     coast_s: float = 0.5
+    associate: bool = True  # pick the fusion's CNN box inside the gate (`pick_box`); False: the top box
 
 
 @dataclass(frozen=True)
@@ -82,6 +88,17 @@ def _angle_between(a: Fix, b: Fix, width: int, height: int, f_px: float) -> floa
 
 def _gate(g: TrackGains, a: Fix, b: Fix) -> float:
     return g.gate_rad + g.gate_growth_rps * abs(a.image_t_s - b.image_t_s)
+
+
+def pick_box(g: TrackGains, s: TrackState, boxes: list[Fix], width: int, height: int, f_px: float) -> int:
+    """Index of the box of one frame the fusion should receive; `boxes` are that frame's CNN boxes
+    above the fusion's threshold, best first. The first inside the running track's gate, else the
+    top one (0): with no track, or with none of the boxes on the tracked object."""
+    if g.associate and s.active and s.fix is not None:
+        for i, box in enumerate(boxes):
+            if _angle_between(box, s.fix, width, height, f_px) <= _gate(g, box, s.fix):
+                return i
+    return 0
 
 
 def track_step(g: TrackGains, s: TrackState, fix: Fix | None, t_s: float,

@@ -145,3 +145,50 @@ def test_the_track_pursuit_steers_by_the_target_track_and_slews_its_speed(chase)
     # moves at most 4 m/s^2 x 5 ms per 200 Hz step
     assert log.commands[:, 0].max() > 4.0
     assert tracked.commands[:, 0].max() > 0 and np.abs(np.diff(tracked.commands[:, 0])).max() <= 4.0 / 200 + 1e-9
+
+
+class WithFalseAlarm:
+    """The real detector plus a steady false alarm in the top-left corner, scored above every real
+    box, in every frame after the first `after` (so a track can start on the prey before it)."""
+
+    def __init__(self, detector, after: int):
+        self.detector, self.after, self.frames = detector, after, 0
+        self.variant, self.min_score = detector.variant, detector.min_score
+
+    def detect(self, frame, min_score=None):
+        from pymodel.cnn.detector import Detection
+
+        self.frames += 1
+        boxes = self.detector.detect(frame, min_score)
+        return [Detection(20.0, 20.0, 10.0, 10.0, 0.99)] + boxes if self.frames > self.after else boxes
+
+    def top1(self, frame, score_threshold):
+        boxes = [b for b in self.detect(frame, score_threshold) if b.score > score_threshold]
+        return boxes[0] if boxes else None
+
+
+def test_the_target_track_sends_the_fusion_its_box_not_a_higher_false_alarm(chase):
+    from pymodel.app.closed_loop import top_box_records
+    from pymodel.app.pursuit import PURSUITS
+    from pymodel.sim import load_scenario
+
+    log, detector = chase
+    # the authors' pursuit has no track: every CNN record is the detector's top box
+    assert log.stats["track"]["cnn_picks"] == 0 and np.array_equal(top_box_records(log), log.records)
+    fake = WithFalseAlarm(detector, after=4)
+    settings = dataclasses.replace(SETTINGS, width=320, height=240, duration_s=0.5, **PURSUITS["track"])
+    tracked = run_chase(load_scenario("default"), 0, settings, fake)
+    assert fake.frames > 8 and tracked.stats["track"]["acquisitions"] == 1
+    assert tracked.stats["track"]["switches"] == 0 and tracked.stats["track"]["cnn_picks"] > 0
+    cnn = tracked.records["kind"] == RecordKind.CNN
+    t = tracked.records["t"][cnn].astype(float)
+    sent, top = tracked.records["lanes"][cnn, :2], top_box_records(tracked)["lanes"][cnn, :2]
+    prey = np.stack([np.interp(t, tracked.step_t_us, tracked.truth_xy[:, i]) for i in (0, 1)], axis=1)
+    alarm = np.all(top == (20, 20), axis=1)
+    assert alarm.sum() > 10, "the false alarm is the top box of the later frames"
+    assert np.all(np.hypot(*(sent - prey).T) < 12), "the fusion received the prey's box every time"
+    assert np.array_equal(sent[~alarm], top[~alarm])
+    # and the fused output stayed on the prey
+    ep = tracked.result.epochs
+    fused_xy = np.stack([ep["fused_x"], ep["fused_y"]], axis=1)[ep["fused_valid"].astype(bool)]
+    assert fused_xy.size and not np.any(np.all(np.abs(fused_xy - 20) < 3, axis=1))

@@ -1,8 +1,9 @@
 import math
+from dataclasses import replace
 
 import pytest
 
-from pymodel.app.target_track import Fix, TrackGains, TrackState, track_step
+from pymodel.app.target_track import Fix, TrackGains, TrackState, pick_box, track_step
 
 W, H, F = 640, 480, 320 / math.tan(math.radians(40))
 CX, CY = (W - 1) / 2, (H - 1) / 2
@@ -116,3 +117,31 @@ def test_weak_boxes_neither_build_a_switch_chain_nor_break_one_but_keep_the_trac
     assert s.candidate_frames == 1 and s.rejected == 2
     s = step(s, cnn(CX + 10, 0.2, score=0.2), 0.21)  # a weak box inside the gate continues the track
     assert s.fix.x == CX + 10 and s.accepted == 1 and s.candidate is None
+
+
+def pick(s, boxes, g=G):
+    return pick_box(g, s, boxes, W, H, F)
+
+
+def test_the_track_picks_the_best_box_inside_its_gate():
+    s = acquired(x=CX)  # the track is on the centre column at t = 0.1
+    false_alarm, prey = cnn(CX + 150, 0.133, score=0.7), cnn(CX + 10, 0.133, score=0.5)
+    assert pick(s, [false_alarm, prey]) == 1, "the top box is 22 deg off the track: the prey's is sent"
+    assert pick(s, [prey, false_alarm]) == 0
+    other = cnn(CX - 30, 0.133, score=0.45)  # both inside: the detector's order decides
+    assert pick(s, [false_alarm, prey, other]) == 1
+    assert pick(s, [false_alarm, cnn(CX - 150, 0.133, score=0.6)]) == 0, "none inside: the top box"
+    assert pick(s, [false_alarm, prey], g=replace(G, associate=False)) == 0
+
+
+def test_the_pick_needs_a_running_track_and_follows_the_gate_growth():
+    assert pick(TrackState(), [cnn(CX + 150, 0.0), cnn(CX, 0.0)]) == 0, "no track: the top box"
+    lost = replace(acquired(x=CX), active=False)
+    assert pick(lost, [cnn(CX + 150, 0.133), cnn(CX, 0.133)]) == 0
+    s = acquired(x=CX)
+    # 75 px (0.194 rad) away: outside the gate a frame later (0.183 rad), inside it 0.1 s later (0.25)
+    assert pick(s, [cnn(CX - 300, 0.133), cnn(CX + 75, 0.133)]) == 0
+    assert pick(s, [cnn(CX - 300, 0.2), cnn(CX + 75, 0.2)]) == 1
+    # a world-fixed object stays inside the gate while the predator turns (the gyro yaw of its image)
+    turned = 0.3
+    assert pick(s, [cnn(CX - 300, 0.133, yaw=turned), cnn(px_at(0.0, turned), 0.133, yaw=turned)]) == 1
