@@ -66,6 +66,7 @@ def point_inputs(p: dict[str, Any]) -> str:
     A finished point whose recorded inputs differ (retrained weights, a changed preset, another
     scoring) is stale and runs again, so a resumed sweep never mixes results of two models.
     """
+    from pymodel.app import pursuit as pursuit_module
     from pymodel.app import report, target_track
     from pymodel.app.closed_loop import fusion_hold_for
     from pymodel.app.presets import preset_overrides
@@ -79,9 +80,11 @@ def point_inputs(p: dict[str, Any]) -> str:
     hold = fusion_hold_for(cfg, int(round(fpga_latency_ms(p["cnn_variant"]) * 1000)))
     inputs = f"weights:{weights} preset:{json.dumps(preset)} hold:{hold} evaluation:{report.EVALUATION_VERSION}"
     inputs += f" scenario:{scenario_digest(p['scenario'])}"
-    pursuit = p.get("pursuit", "authors")  # the authors' pursuit keeps the inputs of older points
+    pursuit = p.get("pursuit", "authors")  # the authors' pursuit (no overrides) adds no "pursuit:" part
     if pursuit != "authors":
         inputs += f" pursuit:{json.dumps(PURSUITS[pursuit], sort_keys=True)}"
+    # the controller's own constants (gains, limits), which every pursuit uses
+    inputs += f" pursuit_gains:{json.dumps(asdict(pursuit_module.PursuitGains()), sort_keys=True)}"
     if PURSUITS[pursuit].get("target_track"):
         inputs += f" track:{json.dumps(asdict(target_track.TrackGains()), sort_keys=True)}"
     return inputs

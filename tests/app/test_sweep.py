@@ -126,6 +126,18 @@ def test_pursuit_is_part_of_key_and_inputs(monkeypatch) -> None:
     assert sweep.point_inputs(track) != retuned  # retuned track gains: stale too
 
 
+def test_inputs_follow_the_pursuit_controllers_constants(monkeypatch) -> None:
+    from pymodel.app import pursuit
+    from pymodel.app.pursuit import PursuitGains
+
+    points = [POINT, {**POINT, "pursuit": "track"}]
+    before = [sweep.point_inputs(p) for p in points]
+    assert all('"v_back_mps": ' in inputs for inputs in before)
+    monkeypatch.setattr(pursuit, "PursuitGains", lambda: replace(PursuitGains(), v_back_mps=9.0))
+    after = [sweep.point_inputs(p) for p in points]
+    assert all(a != b for a, b in zip(after, before)), "a retuned controller makes every pursuit's points stale"
+
+
 def test_tables_hold_every_row_and_column(tmp_path: Path) -> None:
     row = {**POINT, "pursuit": "authors", "cnn_latency_ms": 1.064, "fused_hit_rate": 0.98765, "snn_hit_rate": None}
     sweep.write_tables(tmp_path, [row, {**row, "seed": 1}], sweep.sweep_command(["--seeds", "0,1"]))
