@@ -154,8 +154,8 @@ def main(args: argparse.Namespace) -> int:
     todo = [p for p in points if finished_row(p, out, inputs[point_key(p)]) is None]
     stale = sum((out / "points" / f"{point_key(p)}.json").exists() for p in todo)
     print(f"sweep: {len(points)} points, {len(points) - len(todo)} already done, {len(todo)} to run"
-          + (f" ({stale} stale or unreadable: made with other CNN weights, preset values, scenario fields"
-             " or simulator version, or cut short)" if stale else ""))
+          + (f" ({stale} stale or unreadable: made with other CNN weights, preset values, pursuit or track"
+             " settings, scenario fields or simulator version, or cut short)" if stale else ""))
     if todo:
         from dask.distributed import Client, LocalCluster, as_completed
         from tqdm import tqdm
