@@ -6,7 +6,9 @@ samples (raw int16: gyro z is yaw, gyro y is pitch), the flight controller's for
 depth camera's maps (DEPTH markers), the CNN results and a timer TICK at the end of every step so
 each step's epochs close on time. The CNN runs on the frame camera's latest frame whenever the
 fusion asks for it (confirm on demand or periodically) and is idle; its result enters the stream
-after the CNN's latency (the FPGA estimate of pymodel.cnn.latency unless set). Everything the SNN
+after the CNN's latency (the FPGA estimate of pymodel.cnn.latency unless set). The result is the
+detector's top box, or, while the target track runs, its pick among the frame's boxes
+(target_track.pick_box). Everything the SNN
 saw is kept, so the RTL can replay exactly the same stream.
 """
 

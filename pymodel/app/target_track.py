@@ -14,16 +14,17 @@ docs/closed_loop.md ran off that way). The track keeps the target's bearing inst
 - while it runs, a fresh fused position (CNN or SNN) is accepted only inside the gate around the
   last accepted one: `gate_rad`, widened by `gate_growth_rps` per second between their images;
 - a chain of CNN fixes outside the gate, built like an acquisition, switches the track to that
-  object, unless a CNN fix of the tracked one intervenes (it resets the chain): the track follows
-  what stays the CNN's top box, so a false alarm locked on while the prey was far and weakly
-  detected does not keep the predator once the prey is the top box again;
+  object, unless a CNN fix of the tracked one intervenes (it resets the chain). With the box pick
+  below, the fusion gets a fix of the tracked object whenever one of the frame's boxes lies in
+  the gate, so a switch needs frames in which it has none; a false alarm locked on while the prey
+  was far and weakly detected still loses the track once it is no longer detected;
 - when the newest accepted image is older than `coast_s` the track is lost (the closed loop then
   steers by the last fused position, as the authors' pursuit does);
 - while it runs, it also picks the CNN box the fusion receives (`pick_box`, a gated association):
   the best box of the frame inside the gate, not the detector's top box. In the near-fast chase of
-  seed 0 the top box lay on a steady false alarm for up to a second at a time while the prey's box
-  came second (docs/closed_loop.md); the fusion, which takes one box, then moved to the false
-  alarm, and so did the track after `acquire_frames` frames.
+  seed 0 the top box lay on a persistent false alarm for up to a second at a time while the prey's
+  box ranked below it (docs/closed_loop.md); the fusion, which takes one box, then moved to the
+  false alarm, and so did the track after `acquire_frames` frames.
 
 Angles are world azimuths (+ left) taken with the gyro-integrated yaw at the fix's image, so the
 predator's own turns do not move a world-fixed target out of the gate, and the pixel's elevation
