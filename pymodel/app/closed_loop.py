@@ -314,8 +314,8 @@ def run_chase(scenario, seed: int, settings: ChaseSettings = ChaseSettings(), de
                 frame_t = frames[fi][0]
                 yaw = float(np.interp(frame_t, yaw_t, yaw_cum))
                 boxes = [b for b in frame_boxes[fi] if b.score > cfg.cnn_score_threshold]
-                fixes = [Fix(b.cx, b.cy, frame_t / 1e6, yaw, b.score, b.w * b.h) for b in boxes]
                 if boxes:
+                    fixes = [Fix(b.cx, b.cy, frame_t / 1e6, yaw, b.score, b.w * b.h) for b in boxes]
                     raw = boxes[pick_box(track_gains, track, fixes, cfg.width, cfg.height, cfg.f_px)]
                     picks += raw is not top
             det = raw if raw is not None and raw.score > cfg.cnn_score_threshold else None

@@ -162,10 +162,6 @@ class WithFalseAlarm:
         boxes = self.detector.detect(frame, min_score)
         return [Detection(20.0, 20.0, 10.0, 10.0, 0.99)] + boxes if self.frames > self.after else boxes
 
-    def top1(self, frame, score_threshold):
-        boxes = [b for b in self.detect(frame, score_threshold) if b.score > score_threshold]
-        return boxes[0] if boxes else None
-
 
 def test_the_target_track_sends_the_fusion_its_box_not_a_higher_false_alarm(chase):
     from pymodel.app.closed_loop import top_box_records
