@@ -33,7 +33,9 @@ def test_a_short_sim_writes_the_report_with_the_issue_keys_and_the_default_pursu
     assert report["sim_stats"]["prey_inside_obstacle_steps"] == 0 and report["sim_stats"]["frames"] >= 9
     pursuit = report["pursuit"]
     assert pursuit["mode"] == "track" and pursuit["track_gains"]["acquire_score"] == 0.4
-    assert set(pursuit["track"]) == {"acquisitions", "switches", "losses", "accepted", "rejected"}
+    assert pursuit["track_gains"]["associate"] is True  # the track picks the fusion's CNN box
+    assert set(pursuit["track"]) == {"acquisitions", "switches", "losses", "accepted", "rejected", "cnn_picks"}
+    assert 0 <= pursuit["track"]["cnn_picks"] <= report["cnn_inferences"]
     assert (out / "trajectories.png").stat().st_size > 0 and not list(out.glob("*.tmp*"))
 
 
