@@ -116,11 +116,6 @@ def detection_record(t_us: int, det) -> np.ndarray:
                          [score_q(det.score)])
 
 
-def boxes_above(detector, frame: np.ndarray, threshold: float) -> list:
-    """The frame's boxes scored strictly above `threshold`, best first (the first is Detector.top1's)."""
-    return [b for b in detector.detect(frame, min_score=min(threshold, detector.min_score)) if b.score > threshold]
-
-
 def top_box_records(log: ChaseLog) -> np.ndarray:
     """The chase's record stream with every CNN result holding the detector's top box, as the
     authors' fusion would have received it (the target track may have sent another box)."""
@@ -303,7 +298,7 @@ def run_chase(scenario, seed: int, settings: ChaseSettings = ChaseSettings(), de
                 continue
             if fi not in detections:
                 c0 = time.perf_counter()
-                frame_boxes[fi] = boxes_above(detector, frames[fi][1], cache_threshold)
+                frame_boxes[fi] = detector.boxes_above(frames[fi][1], cache_threshold)
                 cnn_cpu_s += time.perf_counter() - c0
                 detections[fi] = frame_boxes[fi][0] if frame_boxes[fi] else None
             # the record carries the box and its score: the fusion applies its own threshold (a box

@@ -122,10 +122,15 @@ class Detector:
         """All drone boxes in ``frame`` with score >= ``min_score`` (default 0.01), best first."""
         return self.detect_batch([frame], min_score)[0]
 
-    def top1(self, frame: np.ndarray, score_threshold: float = DEFAULT_SCORE_THRESHOLD) -> Detection | None:
-        """The best box if its score is strictly above ``score_threshold``, else None (the fusion's rule)."""
+    def boxes_above(self, frame: np.ndarray, score_threshold: float = DEFAULT_SCORE_THRESHOLD) -> list[Detection]:
+        """The boxes scored strictly above ``score_threshold`` (the fusion's rule), best first."""
         dets = self.detect(frame, min_score=min(score_threshold, self.min_score))
-        return dets[0] if dets and dets[0].score > score_threshold else None
+        return [d for d in dets if d.score > score_threshold]
+
+    def top1(self, frame: np.ndarray, score_threshold: float = DEFAULT_SCORE_THRESHOLD) -> Detection | None:
+        """The best of `boxes_above`, or None."""
+        boxes = self.boxes_above(frame, score_threshold)
+        return boxes[0] if boxes else None
 
 
 def weights_path(variant: str) -> Path:

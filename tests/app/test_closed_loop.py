@@ -9,6 +9,7 @@ from pymodel.app.closed_loop import ChaseSettings, run_chase
 from pymodel.app.presets import PRESETS, preset_overrides
 from pymodel.app.report import evaluate
 from pymodel.app.rtl_check import check_against_rtl, cut_stream
+from pymodel.cnn.detector import Detection, Detector
 from pymodel.config import RecordKind
 from pymodel.snn.event_model import EventModel
 
@@ -156,11 +157,11 @@ class WithFalseAlarm:
         self.variant, self.min_score = detector.variant, detector.min_score
 
     def detect(self, frame, min_score=None):
-        from pymodel.cnn.detector import Detection
-
         self.frames += 1
         boxes = self.detector.detect(frame, min_score)
         return [Detection(20.0, 20.0, 10.0, 10.0, 0.99)] + boxes if self.frames > self.after else boxes
+
+    boxes_above = Detector.boxes_above  # the real threshold rule, applied to the boxes of `detect`
 
 
 def test_the_target_track_sends_the_fusion_its_box_not_a_higher_false_alarm(chase):
