@@ -14,12 +14,17 @@ docs/closed_loop.md ran off that way). The track keeps the target's bearing inst
 - while it runs, a fresh fused position (CNN or SNN) is accepted only inside the gate around the
   last accepted one: `gate_rad`, widened by `gate_growth_rps` per second between their images;
 - a chain of CNN fixes outside the gate, built like an acquisition, switches the track to that
-  object, unless a CNN fix of the tracked one intervenes (it resets the chain). With the box pick
+  object, unless a CNN fix of the tracked one scored above `acquire_score` intervenes (it resets
+  the chain). With the box pick
   below, the fusion gets a fix of the tracked object whenever one of the frame's boxes lies in
   the gate, so a switch needs frames in which it has none; a false alarm locked on while the prey
   was far and weakly detected still loses the track once it is no longer detected;
-- when the newest accepted image is older than `coast_s` the track is lost (the closed loop then
-  steers by the last fused position, as the authors' pursuit does);
+- weak boxes (at or below `acquire_score`) and SNN positions inside the gate steer the track but
+  are no evidence that it is still on its object: when the newest image of an accepted box scored
+  above `acquire_score` is older than `coast_s` the track is lost (the closed loop then steers by
+  the last fused position, as the authors' pursuit does). In far-115 a track acquired on a false
+  alarm lived 1.8 s on 258 weak boxes in its gate while the prey was the strong top box
+  (docs/closed_loop.md);
 - while it runs, it also picks the CNN box the fusion receives (`pick_box`, a gated association):
   the best box of the frame inside the gate, not the detector's top box. In the near-fast chase of
   seed 0 the top box lay on a persistent false alarm for up to a second at a time while the prey's
@@ -67,6 +72,7 @@ class TrackState:
     active: bool = False
     fix: Fix | None = None  # the last accepted fix: what steers the pursuit
     area_px: float = 0.0  # box area of the last accepted CNN fix (the pursuit's distance proxy)
+    confirmed_t_s: float = 0.0  # image time of the last accepted CNN fix scored above acquire_score
     candidate: Fix | None = None  # the last CNN fix of a chain outside the track (or with no track)
     candidate_frames: int = 0
     accepted: int = 0
@@ -105,16 +111,17 @@ def pick_box(g: TrackGains, s: TrackState, boxes: list[Fix], width: int, height:
 def track_step(g: TrackGains, s: TrackState, fix: Fix | None, t_s: float,
                width: int, height: int, f_px: float) -> TrackState:
     """Advance the track to time `t_s` with this step's fresh fused position (None: none)."""
-    if s.active and s.fix is not None and t_s - s.fix.image_t_s > g.coast_s:
+    if s.active and t_s - s.confirmed_t_s > g.coast_s:
         s = replace(s, active=False, losses=s.losses + 1)
     if fix is None:
         return s
     if s.active and s.fix is not None:
         if _angle_between(fix, s.fix, width, height, f_px) <= _gate(g, fix, s.fix):
-            if fix.score is None:  # an SNN position: no box area, and it does not break a chain
-                return replace(s, fix=fix, accepted=s.accepted + 1)
+            if fix.score is None or fix.score <= g.acquire_score:  # steers, but no evidence of the track
+                return replace(s, fix=fix, area_px=fix.area_px if fix.area_px > 0 else s.area_px,
+                               accepted=s.accepted + 1)
             return replace(s, fix=fix, area_px=fix.area_px if fix.area_px > 0 else s.area_px,
-                           accepted=s.accepted + 1, candidate=None, candidate_frames=0)
+                           accepted=s.accepted + 1, confirmed_t_s=fix.image_t_s, candidate=None, candidate_frames=0)
         s = replace(s, rejected=s.rejected + 1)
         if fix.score is None:
             return s
@@ -130,5 +137,6 @@ def track_step(g: TrackGains, s: TrackState, fix: Fix | None, t_s: float,
     n = s.candidate_frames + 1 if consistent else 1
     if n >= g.acquire_frames:
         counts = {"switches": s.switches + 1} if s.active else {"acquisitions": s.acquisitions + 1}
-        return replace(s, active=True, fix=fix, area_px=fix.area_px, candidate=None, candidate_frames=0, **counts)
+        return replace(s, active=True, fix=fix, area_px=fix.area_px, confirmed_t_s=fix.image_t_s,
+                       candidate=None, candidate_frames=0, **counts)
     return replace(s, candidate=fix, candidate_frames=n)

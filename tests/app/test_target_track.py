@@ -109,14 +109,32 @@ def test_a_chain_outside_the_gate_switches_the_track_unless_the_tracked_object_i
     assert s3.active and s3.fix.x == other and s3.switches == 1 and s3.acquisitions == 1
 
 
-def test_weak_boxes_neither_build_a_switch_chain_nor_break_one_but_keep_the_track():
+def test_weak_boxes_neither_build_a_switch_chain_nor_break_one_and_steer_but_do_not_keep_the_track():
     s = acquired(x=CX, t=0.1)
     other = CX + 200
     s = step(s, cnn(other, 0.133), 0.14)
     s = step(s, cnn(other, 0.167, score=0.3), 0.17)  # a weak box of the other object: no evidence
     assert s.candidate_frames == 1 and s.rejected == 2
-    s = step(s, cnn(CX + 10, 0.2, score=0.2), 0.21)  # a weak box inside the gate continues the track
-    assert s.fix.x == CX + 10 and s.accepted == 1 and s.candidate is None
+    s = step(s, cnn(CX + 10, 0.2, score=0.2, area=900.0), 0.21)  # a weak box inside the gate steers
+    assert s.fix.x == CX + 10 and s.area_px == 900.0 and s.accepted == 1
+    assert s.candidate.x == other and s.candidate_frames == 1, "and does not break the chain"
+    for i in range(1, 12):  # weak boxes every 33 ms keep the fix fresh ...
+        s = step(s, cnn(CX + 10, 0.2 + 0.033 * i, score=0.3), 0.21 + 0.033 * i)
+    assert s.active and s.accepted == 12 and s.fix.image_t_s == pytest.approx(0.563)
+    s = step(s, cnn(CX + 10, 0.6, score=0.3), 0.61)  # ... but the last box above 0.4 was at 0.1 s
+    assert not s.active and s.losses == 1
+
+
+def test_a_strong_box_or_a_switch_inside_the_gate_keeps_the_track():
+    s = step(acquired(x=CX, t=0.1), cnn(CX + 10, 0.5, score=0.41), 0.5)
+    s = step(s, snn(CX + 10, 0.9), 0.95)  # an SNN position steers but keeps nothing alive
+    assert s.active and s.fix.image_t_s == 0.9
+    assert not step(s, None, 1.01).active
+    other = CX + 200
+    s = acquired(x=CX, t=0.1)
+    for t in (0.133, 0.167, 0.2):
+        s = step(s, cnn(other, t), t + 0.005)
+    assert s.switches == 1 and step(s, None, 0.69).active and not step(s, None, 0.71).active
 
 
 def pick(s, boxes, g=G):
