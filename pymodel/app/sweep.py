@@ -61,7 +61,7 @@ def point_inputs(p: dict[str, Any]) -> str:
     fusion hold the closed loop derives from the CNN latency (`closed_loop.fusion_hold_for`), the
     version of the evaluation (`report.EVALUATION_VERSION`), the scenario's loaded fields (a changed
     file or simulator default, such as the camera mount) with `pymodel.sim.SIMULATOR_VERSION`, and
-    the pursuit's settings (with the target track's gains).
+    the pursuit's settings (with the target track's gains and rules version).
 
     A finished point whose recorded inputs differ (retrained weights, a changed preset, another
     scoring) is stale and runs again, so a resumed sweep never mixes results of two models.
@@ -87,6 +87,7 @@ def point_inputs(p: dict[str, Any]) -> str:
     inputs += f" pursuit_gains:{json.dumps(asdict(pursuit_module.PursuitGains()), sort_keys=True)}"
     if PURSUITS[pursuit].get("target_track"):
         inputs += f" track:{json.dumps(asdict(target_track.TrackGains()), sort_keys=True)}"
+        inputs += f" track_rules:{target_track.RULES_VERSION}"
     return inputs
 
 

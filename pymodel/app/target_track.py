@@ -23,8 +23,8 @@ docs/closed_loop.md ran off that way). The track keeps the target's bearing inst
   are no evidence that it is still on its object: when the newest image of an accepted box scored
   above `acquire_score` is older than `coast_s` the track is lost (the closed loop then steers by
   the last fused position, as the authors' pursuit does). In far-115 a track acquired on a false
-  alarm lived 1.8 s on 258 weak boxes in its gate while the prey was the strong top box
-  (docs/closed_loop.md);
+  alarm lived the whole chase, mostly on weak boxes in its gate, while the prey was the strong
+  top box (docs/closed_loop.md);
 - while it runs, it also picks the CNN box the fusion receives (`pick_box`, a gated association):
   the best box of the frame inside the gate, not the detector's top box. In the near-fast chase of
   seed 0 the top box lay on a persistent false alarm for up to a second at a time while the prey's
@@ -40,6 +40,11 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, replace
+
+# the version of the rules below, part of a sweep point's inputs with the gains (pymodel/app/sweep.py):
+# raise it when a rule changes, so stored points of the old rules run again. 2: weak boxes and SNN
+# positions keep no track alive and break no switch chain (2026-12-22)
+RULES_VERSION = 2
 
 
 @dataclass(frozen=True)

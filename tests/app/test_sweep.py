@@ -124,6 +124,10 @@ def test_pursuit_is_part_of_key_and_inputs(monkeypatch) -> None:
     retuned = sweep.point_inputs(track)
     monkeypatch.setattr(target_track, "TrackGains", lambda: replace(TrackGains(), acquire_score=0.5))
     assert sweep.point_inputs(track) != retuned  # retuned track gains: stale too
+    monkeypatch.setattr(target_track, "TrackGains", TrackGains)
+    assert sweep.point_inputs(track) == retuned
+    monkeypatch.setattr(target_track, "RULES_VERSION", target_track.RULES_VERSION + 1)
+    assert sweep.point_inputs(track) != retuned  # new track rules with the same gains: stale too
 
 
 def test_inputs_follow_the_pursuit_controllers_constants(monkeypatch) -> None:
