@@ -17,10 +17,11 @@ unexport VERILATOR_ROOT
 
 SCENARIO ?= default
 SEED     ?= 0
+SEEDS    ?= 0
 # empty: the CLI's default pursuit (pymodel/app/pursuit.py DEFAULT_PURSUIT)
 PURSUIT  ?=
 
-.PHONY: help setup test lint bench sim sweep synth hls-csim vitis vivado vectors train-cnn gen clean
+.PHONY: help setup test lint bench sim sweep suite synth hls-csim vitis vivado vectors train-cnn gen clean
 
 help: ## list the targets
 	@grep -E '^[a-z-]+:.*## ' $(MAKEFILE_LIST) | sed 's/:.*## /\t/' | column -t -s $$'\t'
@@ -71,6 +72,10 @@ sim: setup ## closed-loop chase + RTL replay + report (SCENARIO=name|file, SEED=
 
 sweep: setup ## design-space sweep on Dask -> build/sweep/ (PURSUIT=authors|track)
 	$(PY) -m pymodel sweep --out $(BUILD)/sweep $(if $(PURSUIT),--pursuit $(PURSUIT))
+
+suite: setup ## the shipped scenarios as 10 s chases on Dask -> build/suite/ (SEEDS=0,1; googlenet_yolo, 1 ms epochs)
+	$(PY) -m pymodel sweep --out $(BUILD)/suite --scenarios all --seeds $(SEEDS) --epoch-us 1000 \
+	  --variants googlenet_yolo --duration 10 $(if $(PURSUIT),--pursuit $(PURSUIT))
 
 vectors: setup ## write a default golden-vector directory to build/vectors/default
 	$(PY) -m pymodel vectors synthetic --out $(BUILD)/vectors/default --seed $(SEED)

@@ -36,7 +36,8 @@ def add_parser(sub) -> None:
     p.add_argument("--out", default=str(REPO / "build" / "sweep"))
     p.add_argument("--epoch-us", default="500,1000,2000,5000", help="comma-separated epoch durations")
     p.add_argument("--variants", default="all", help="comma-separated CNN variants, or 'all'")
-    p.add_argument("--scenarios", default="default,near-fast,evasive", help="comma-separated scenario names")
+    p.add_argument("--scenarios", default="default,near-fast,evasive",
+                   help="comma-separated scenario names, or 'all' (the shipped ones)")
     p.add_argument("--seeds", default="0", help="comma-separated seeds")
     p.add_argument("--duration", type=float, default=4.0, help="seconds per chase")
     p.add_argument("--preset", default="chase", help="closed-loop SnnConfig preset (pymodel/app/presets.py)")
@@ -137,12 +138,14 @@ def run_point(p: dict[str, Any], out_dir: str) -> dict[str, Any]:
 
 def grid(args: argparse.Namespace) -> list[dict[str, Any]]:
     from pymodel.cnn.models import VARIANTS
+    from pymodel.sim.scenario import shipped_scenarios
 
     variants = sorted(VARIANTS) if args.variants == "all" else args.variants.split(",")
+    scenarios = shipped_scenarios() if args.scenarios == "all" else args.scenarios.split(",")
     return [
         {"scenario": sc, "seed": int(seed), "epoch_us": int(ep), "cnn_variant": v, "duration": args.duration,
          "width": args.width, "height": args.height, "preset": args.preset, "pursuit": args.pursuit}
-        for sc, seed, ep, v in itertools.product(args.scenarios.split(","), args.seeds.split(","),
+        for sc, seed, ep, v in itertools.product(scenarios, args.seeds.split(","),
                                                 args.epoch_us.split(","), variants)
     ]
 

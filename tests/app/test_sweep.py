@@ -151,3 +151,18 @@ def test_tables_hold_every_row_and_column(tmp_path: Path) -> None:
     with open(tmp_path / "sweep.csv") as f:
         assert len(f.read().splitlines()) == 3
     assert sweep.sweep_command([]) == "make sweep"
+
+
+def test_grid_of_all_scenarios_holds_every_shipped_one_per_seed() -> None:
+    from argparse import Namespace
+
+    from pymodel.sim.scenario import shipped_scenarios
+
+    args = Namespace(scenarios="all", seeds="0,1", epoch_us="1000", variants="googlenet_yolo", duration=10.0,
+                     width=640, height=480, preset="chase", pursuit="track")
+    points = sweep.grid(args)
+    assert len(shipped_scenarios()) >= 7
+    assert sorted((p["scenario"], p["seed"]) for p in points) == sorted(
+        (sc, s) for sc in shipped_scenarios() for s in (0, 1))
+    assert {p["duration"] for p in points} == {10.0}
+    assert len({sweep.point_key(p) for p in points}) == len(points)
