@@ -7,12 +7,19 @@ its score is strictly above 0.15).
 
 The frame is downscaled to the variant's internal input size with OpenCV's area filter (the same
 function the training data went through), so boxes come back in the caller's frame pixels.
+
+Inference runs on one torch thread (``INFERENCE_THREADS``) whatever the machine: the order of
+torch's float reductions follows its thread count, and a score that moves in its seventh digit can
+change a closed-loop chase from that frame on. With one thread `sim` in the main process, a sweep
+point on a Dask worker and a run on a bigger machine give the same boxes.
 """
 
 from __future__ import annotations
 
 import hashlib
 import os
+from collections.abc import Iterator
+from contextlib import contextmanager
 from pathlib import Path
 from typing import Any, NamedTuple
 
@@ -29,6 +36,20 @@ DEFAULT_SCORE_THRESHOLD = 0.15  # the authors' acceptance score for the top box
 DEFAULT_MIN_SCORE = 0.01  # floor for `detect`: low enough for a full precision-recall curve
 ASPECT_TOLERANCE = 0.02  # frames must have the training aspect ratio (4:3) within 2 %
 MEAN, STD = 0.5, 0.25  # input normalisation: (x / 255 - MEAN) / STD
+INFERENCE_THREADS = 1  # torch threads of every inference: the boxes then do not depend on the machine
+
+
+@contextmanager
+def torch_threads(n: int) -> Iterator[None]:
+    """Run the block with ``n`` torch intra-op threads, then restore the previous count."""
+    old = torch.get_num_threads()
+    if old != n:
+        torch.set_num_threads(n)
+    try:
+        yield
+    finally:
+        if old != n:
+            torch.set_num_threads(old)
 
 
 class Detection(NamedTuple):
@@ -109,7 +130,8 @@ class Detector:
             raise InputError(source, "frames", f"a batch needs frames of one size, got {sorted(shapes)}")
         h, w = frames[0].shape[:2]
         ih, iw = self.input_hw
-        out = self.model(preprocess(np.asarray(frames), self.input_hw))
+        with torch_threads(INFERENCE_THREADS):
+            out = self.model(preprocess(np.asarray(frames), self.input_hw))
         floor = self.min_score if min_score is None else float(min_score)
         sx, sy = w / iw, h / ih
         results = []

@@ -77,39 +77,34 @@ def fpga_latency_epochs(variant: str, epoch_ms: float = SNN_EPOCH_MS, model: Fpg
     return max(1, math.ceil(fpga_latency_ms(variant, model) / epoch_ms))
 
 
-def measure_cpu_times_ms(detector: Any, repeats: int = 20, threads: int = 1, warmup: int = 3) -> list[float]:
-    """Wall times (ms) of ``detector.detect`` on one random 640 x 480 frame with ``threads`` threads.
+def measure_cpu_times_ms(detector: Any, repeats: int = 20, warmup: int = 3) -> list[float]:
+    """Wall times (ms) of ``detector.detect`` on one random 640 x 480 frame, on the one torch thread
+    every inference runs on (``pymodel.cnn.detector.INFERENCE_THREADS``).
 
-    Includes the downscale, the network and the decoding. Restores the previous thread count.
+    Includes the downscale, the network and the decoding.
     """
     frame = np.random.default_rng(0).integers(0, 256, (*FRAME_HW, 3), dtype=np.uint8)
-    old = torch.get_num_threads()
-    torch.set_num_threads(threads)
-    try:
-        for _ in range(warmup):
-            detector.detect(frame)
-        times = []
-        for _ in range(repeats):
-            t0 = time.perf_counter()
-            detector.detect(frame)
-            times.append((time.perf_counter() - t0) * 1e3)
-    finally:
-        torch.set_num_threads(old)
+    for _ in range(warmup):
+        detector.detect(frame)
+    times = []
+    for _ in range(repeats):
+        t0 = time.perf_counter()
+        detector.detect(frame)
+        times.append((time.perf_counter() - t0) * 1e3)
     return times
 
 
-def measure_cpu_ms(detector: Any, repeats: int = 20, threads: int = 1, warmup: int = 3,
-                   stat: str = "median") -> float:
+def measure_cpu_ms(detector: Any, repeats: int = 20, warmup: int = 3, stat: str = "median") -> float:
     """One latency figure from ``measure_cpu_times_ms``: "median" is the figure to quote on an idle
     machine; "min" the better estimate of the uncontended cost when other jobs share the cores
     (preemption only ever adds time)."""
     if stat not in ("median", "min"):
         raise ValueError(f"stat must be 'median' or 'min', got {stat!r}")
-    times = measure_cpu_times_ms(detector, repeats, threads, warmup)
+    times = measure_cpu_times_ms(detector, repeats, warmup)
     return statistics.median(times) if stat == "median" else min(times)
 
 
-def cpu_latency_ms(variant: str, repeats: int = 20, threads: int = 1, stat: str = "median") -> float:
+def cpu_latency_ms(variant: str, repeats: int = 20, stat: str = "median") -> float:
     """Measured CPU latency of ``variant`` per 640 x 480 frame (see ``measure_cpu_ms``).
 
     Uses the shipped weights when they exist; the cost does not depend on the weight values.
@@ -121,4 +116,4 @@ def cpu_latency_ms(variant: str, repeats: int = 20, threads: int = 1, stat: str 
     else:
         torch.manual_seed(0)
         det = Detector(variant, build_model(variant))
-    return measure_cpu_ms(det, repeats, threads, stat=stat)
+    return measure_cpu_ms(det, repeats, stat=stat)

@@ -53,6 +53,22 @@ def test_deterministic_and_sorted(det, frame):
     assert all(0 <= d.cx <= 640 and 0 <= d.cy <= 480 for d in a), "boxes are in 640 x 480 frame pixels"
 
 
+def test_boxes_do_not_depend_on_the_callers_torch_thread_count(frame):
+    # torch's reductions follow its thread count; the detector pins one thread (INFERENCE_THREADS)
+    real = load_detector("googlenet_yolo")
+    old = torch.get_num_threads()
+    try:
+        runs = []
+        for threads in (1, 2, 3):
+            torch.set_num_threads(threads)
+            runs.append(real.detect(frame, min_score=0.0)[:20])
+            assert torch.get_num_threads() == threads  # restored after the inference
+    finally:
+        torch.set_num_threads(old)
+    assert len(runs[0]) > 5
+    assert runs[1] == runs[0] and runs[2] == runs[0]
+
+
 def test_frame_coordinates_scale(det, frame):
     """Boxes come back in the caller's pixels: an exact 2x upsample of the network-size frame gives the
     same network input (area filter) and boxes twice as large."""
