@@ -131,6 +131,7 @@ def run_point(p: dict[str, Any], out_dir: str) -> dict[str, Any]:
     log = run_chase(load_scenario(p["scenario"]), p["seed"], settings, detector)
     metrics, _ = evaluate(log, detector)
     row = {**p, **metrics, "cnn_latency_ms": log.stats["cnn_latency_us"] / 1000, "wall_s": time.perf_counter() - t0,
+           "track": log.stats["track"] if settings.target_track else None,  # acquisitions, switches, losses, ...
            "inputs": point_inputs(p)}
     write_json_atomic(Path(out_dir) / "points" / f"{point_key(p)}.json", row)
     return row

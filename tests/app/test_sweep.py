@@ -166,3 +166,16 @@ def test_grid_of_all_scenarios_holds_every_shipped_one_per_seed() -> None:
         (sc, s) for sc in shipped_scenarios() for s in (0, 1))
     assert {p["duration"] for p in points} == {10.0}
     assert len({sweep.point_key(p) for p in points}) == len(points)
+
+
+def test_a_point_runs_writes_its_row_and_is_then_reused(tmp_path: Path) -> None:
+    # a 0.3 s chase on 160 x 120 frames: the row a sweep stores, read back as finished
+    p = {"scenario": "default", "seed": 0, "epoch_us": 1000, "cnn_variant": "squeezenet_yolo", "duration": 0.3,
+         "width": 160, "height": 120, "preset": "chase", "pursuit": "track"}
+    row = sweep.run_point(p, str(tmp_path))
+    assert (tmp_path / "points" / f"{sweep.point_key(p)}.json").is_file()
+    assert row["epochs"] in (300, 301) and 0.0 <= row["fused_hit_rate"] <= 1.0
+    assert set(row["track"]) >= {"acquisitions", "switches", "losses", "cnn_picks"}
+    assert sweep.finished_row(p, tmp_path, sweep.point_inputs(p)) == json.loads(json.dumps(row))
+    authors = sweep.run_point({**p, "pursuit": "authors"}, str(tmp_path))
+    assert authors["track"] is None  # no track runs in the authors' pursuit
