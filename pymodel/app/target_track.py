@@ -122,11 +122,11 @@ def track_step(g: TrackGains, s: TrackState, fix: Fix | None, t_s: float,
         return s
     if s.active and s.fix is not None:
         if _angle_between(fix, s.fix, width, height, f_px) <= _gate(g, fix, s.fix):
-            if fix.score is None or fix.score <= g.acquire_score:  # steers, but no evidence of the track
-                return replace(s, fix=fix, area_px=fix.area_px if fix.area_px > 0 else s.area_px,
-                               accepted=s.accepted + 1)
+            # every fix in the gate steers; only a box above acquire_score is evidence of the track
+            strong = fix.score is not None and fix.score > g.acquire_score
+            evidence = {"confirmed_t_s": fix.image_t_s, "candidate": None, "candidate_frames": 0} if strong else {}
             return replace(s, fix=fix, area_px=fix.area_px if fix.area_px > 0 else s.area_px,
-                           accepted=s.accepted + 1, confirmed_t_s=fix.image_t_s, candidate=None, candidate_frames=0)
+                           accepted=s.accepted + 1, **evidence)
         s = replace(s, rejected=s.rejected + 1)
         if fix.score is None:
             return s
