@@ -35,7 +35,7 @@ import math
 from dataclasses import dataclass
 from typing import Any
 
-from pymodel.sim.predator import Command
+from pymodel.sim.predator import Command, ResponseModel
 
 # `sim --pursuit`, as overrides of closed_loop.ChaseSettings: "authors" (its defaults) steers by
 # every fused position with the authors' speed law; "track" steers by the target track and holds a
@@ -62,10 +62,10 @@ class PursuitGains:
     # chase (evasive seed 100) against the simulator's true range (a one-off calibration)
     prey_area_m2: float = 0.15
     k_range_per_s: float = 1.5  # standoff law: m/s of forward speed per m of range beyond the standoff
-    # standoff law: largest backing-off speed, the predator model's backward limit. 1 m/s let the
+    # standoff law: largest backing-off speed, the airframe's backward limit (2 m/s). 1 m/s let the
     # circling hall prey close to under a metre and leave the view; 2 m/s kept it in view on all
     # six DEV hall chases of seeds 122-127 (whole-chase fused 0.923 -> 0.997: docs/closed_loop.md)
-    v_back_mps: float = 2.0
+    v_back_mps: float = -ResponseModel.v_min_mps
     search_yaw_rps: float = 0.6
     search_after_s: float = 0.0  # time without a position before searching (0: at once, the authors')
     speed_slew_mps2: float = 0.0  # largest change of the speed set-point per second (0: no limit)
