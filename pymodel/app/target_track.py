@@ -25,11 +25,14 @@ docs/closed_loop.md ran off that way). The track keeps the target's bearing inst
   the last fused position, as the authors' pursuit does). In far-115 a track acquired on a false
   alarm lived the whole chase, mostly on weak boxes in its gate, while the prey was the strong
   top box (docs/closed_loop.md);
-- while it runs, it also picks the CNN box the fusion receives (`pick_box`, a gated association):
-  the best box of the frame inside the gate, not the detector's top box. In the near-fast chase of
-  seed 0 the top box lay on a persistent false alarm for up to a second at a time while the prey's
-  box ranked below it (docs/closed_loop.md); the fusion, which takes one box, then moved to the
-  false alarm, and so did the track after `acquire_frames` frames.
+- while it runs, it also picks the CNN box the fusion receives (`pick_box`, a gated
+  nearest-neighbour association): of the frame's boxes inside the gate, the one nearest to the
+  last accepted fix, not the detector's top box. In the near-fast chase of seed 0 the top box lay
+  on a persistent false alarm for up to a second at a time while the prey's box ranked below it
+  (docs/closed_loop.md); the fusion, which takes one box, then moved to the false alarm, and so
+  did the track after `acquire_frames` frames. Nearest, not best-scored: in near-fast-120 and -140
+  a background false alarm 60-100 px from the far prey lay inside the gate with a higher score,
+  and the track walked onto it.
 
 Angles are world azimuths (+ left) taken with the gyro-integrated yaw at the fix's image, so the
 predator's own turns do not move a world-fixed target out of the gate, and the pixel's elevation
@@ -43,8 +46,9 @@ from dataclasses import dataclass, replace
 
 # the version of the rules below, part of a sweep point's inputs with the gains (pymodel/app/sweep.py):
 # raise it when a rule changes, so stored points of the old rules run again. 2: weak boxes and SNN
-# positions keep no track alive and break no switch chain (2026-12-22)
-RULES_VERSION = 2
+# positions keep no track alive and break no switch chain (2026-12-22); 3: the pick takes the
+# nearest box inside the gate, not the best-scored (2026-12-22)
+RULES_VERSION = 3
 
 
 @dataclass(frozen=True)
@@ -104,13 +108,14 @@ def _gate(g: TrackGains, a: Fix, b: Fix) -> float:
 
 def pick_box(g: TrackGains, s: TrackState, boxes: list[Fix], width: int, height: int, f_px: float) -> int:
     """Index of the box of one frame the fusion should receive; `boxes` are that frame's CNN boxes
-    above the fusion's threshold, best first. The first inside the running track's gate, else the
-    top one (0): with no track, or with none of the boxes on the tracked object."""
-    if g.associate and s.active and s.fix is not None:
-        for i, box in enumerate(boxes):
-            if _angle_between(box, s.fix, width, height, f_px) <= _gate(g, box, s.fix):
-                return i
-    return 0
+    above the fusion's threshold, best first. The one inside the running track's gate nearest to
+    its last fix (of equally near ones the better scored), else the top one (0): with no track,
+    or with none of the boxes on the tracked object."""
+    if not (g.associate and s.active and s.fix is not None):
+        return 0
+    inside = [(angle, i) for i, box in enumerate(boxes)
+              if (angle := _angle_between(box, s.fix, width, height, f_px)) <= _gate(g, box, s.fix)]
+    return min(inside)[1] if inside else 0
 
 
 def track_step(g: TrackGains, s: TrackState, fix: Fix | None, t_s: float,
