@@ -141,7 +141,7 @@ def pick(s, boxes, g=G):
     return pick_box(g, s, boxes, W, H, F)
 
 
-def test_the_track_picks_the_best_box_inside_its_gate():
+def test_the_track_picks_the_nearest_box_inside_its_gate():
     s = acquired(x=CX)  # the track is on the centre column at t = 0.1
     false_alarm, prey = cnn(CX + 150, 0.133, score=0.7), cnn(CX + 10, 0.133, score=0.5)
     assert pick(s, [false_alarm, prey]) == 1, "the top box is 22 deg off the track: the prey's is sent"
@@ -149,7 +149,7 @@ def test_the_track_picks_the_best_box_inside_its_gate():
     other = cnn(CX - 30, 0.133, score=0.45)  # both inside: the one nearer the track's fix
     assert pick(s, [false_alarm, prey, other]) == 1
     assert pick(s, [false_alarm, other, prey]) == 2, "nearest, not best-scored"
-    twin = cnn(CX - 10, 0.133, score=0.45)  # as near as the prey's: the better scored (first)
+    twin = cnn(CX - 10, 0.133, score=0.5)  # as near and as strong as the prey's: the detector's order
     assert pick(s, [false_alarm, prey, twin]) == 1 and pick(s, [false_alarm, twin, prey]) == 1
     assert pick(s, [false_alarm, cnn(CX - 150, 0.133, score=0.6)]) == 0, "none inside: the top box"
     assert pick(s, [false_alarm, prey], g=replace(G, associate=False)) == 0
