@@ -31,7 +31,7 @@ docs/closed_loop.md ran off that way). The track keeps the target's bearing inst
   on a persistent false alarm for up to a second at a time while the prey's box ranked below it
   (docs/closed_loop.md); the fusion, which takes one box, then moved to the false alarm, and so
   did the track after `acquire_frames` frames. Nearest, not best-scored: in near-fast-120 and -140
-  a background false alarm 60-100 px from the far prey lay inside the gate with a higher score,
+  a background false alarm 60-118 px from the far prey lay inside the gate, often better scored,
   and the track walked onto it.
 
 Angles are world azimuths (+ left) taken with the gyro-integrated yaw at the fix's image, so the
