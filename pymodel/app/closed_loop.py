@@ -7,9 +7,10 @@ depth camera's maps (DEPTH markers), the CNN results and a timer TICK at the end
 each step's epochs close on time. The CNN runs on the frame camera's latest frame whenever the
 fusion asks for it (confirm on demand or periodically) and is idle; its result enters the stream
 after the CNN's latency (the FPGA estimate of pymodel.cnn.latency unless set). The result is the
-detector's top box, or, while the target track runs, its pick among the frame's boxes
-(target_track.pick_box). Everything the SNN
-saw is kept, so the RTL can replay exactly the same stream.
+detector's top box, or, with the track pursuit, `target_track.fusion_box`: the running track's
+pick among the frame's boxes (down to its `gate_score`, so the fusion's threshold is lowered to
+that), else the top box above the preset's threshold, else no box. Everything the SNN saw is
+kept, so the RTL can replay exactly the same stream.
 """
 
 from __future__ import annotations
@@ -25,7 +26,14 @@ from tqdm import tqdm
 
 from pymodel.app.baselines import CNN_ONLY_SCORE_THRESHOLD
 from pymodel.app.pursuit import PursuitGains, PursuitState, pursuit_command
-from pymodel.app.target_track import Fix, TrackGains, TrackState, pick_box, track_step
+from pymodel.app.target_track import (
+    Fix,
+    TrackGains,
+    TrackState,
+    fusion_box,
+    track_other_box,
+    track_step,
+)
 from pymodel.config import SCORE_BITS, Phase, RecordKind, SnnConfig
 from pymodel.snn import records as R
 from pymodel.snn.event_model import EventModel
@@ -149,6 +157,8 @@ def snn_config_for(settings: ChaseSettings, sim, cnn_latency_us: int = 0) -> Snn
     }
     fields.update(dict(settings.snn_overrides))
     cfg = SnnConfig(**fields)
+    if settings.target_track:  # the fusion takes the track's low-score picks; the closed loop holds 0.15 elsewhere
+        cfg = cfg.replace(cnn_score_threshold=min(cfg.cnn_score_threshold, TrackGains().gate_score))
     return cfg.replace(fusion_hold_max_epochs=fusion_hold_for(cfg, cnn_latency_us))
 
 
@@ -199,7 +209,7 @@ def run_chase(scenario, seed: int, settings: ChaseSettings = ChaseSettings(), de
     detections: dict[int, Any] = {}
     frame_boxes: dict[int, list] = {}  # frame index -> its boxes above the cache threshold, best first
     picks = 0  # CNN results for which the target track picked a box other than the top one
-    pending: list[tuple[int, Any, int]] = []  # (t_result, detection, frame time) not yet in the stream
+    pending: list[tuple[int, Any, int, Any]] = []  # (t_result, detection, frame time, top box) not yet in the stream
     busy_until = -1
     requests = dropped_requests = 0
     last_depth_t = None
@@ -209,6 +219,8 @@ def run_chase(scenario, seed: int, settings: ChaseSettings = ChaseSettings(), de
     # image was taken: the pursuit turns a held position into the target's current bearing
     imu_dt = 1.0 / scenario.sensors.imu_hz
     cache_threshold = min(cfg.cnn_score_threshold, CNN_ONLY_SCORE_THRESHOLD)
+    # boxes outside a running track's gate (or with none) reach the fusion above the preset's threshold
+    box_threshold = dict(settings.snn_overrides).get("cnn_score_threshold", SnnConfig.cnn_score_threshold)
     yaw_t: list[int] = [0]
     yaw_cum: list[float] = [0.0]
     fix_yaw = 0.0
@@ -268,9 +280,14 @@ def run_chase(scenario, seed: int, settings: ChaseSettings = ChaseSettings(), de
         parts.append(R.vel_records([t_now], [int(np.clip(round(obs.v_forward_mps * speed_lsb), -32768, 32767))]))
         due = [p for p in pending if p[0] <= t_now]
         pending = [p for p in pending if p[0] > t_now]
-        for t_res, det, frame_t in due:
+        for t_res, det, frame_t, top_box in due:
             parts.append(detection_record(t_res, det))
             last_cnn_frame_t, last_cnn = frame_t, det
+            if settings.target_track and top_box is not None and top_box is not det:
+                yaw = float(np.interp(frame_t, yaw_t, yaw_cum))
+                track = track_other_box(track_gains, track, Fix(top_box.cx, top_box.cy, frame_t / 1e6, yaw,
+                                                                top_box.score, top_box.w * top_box.h),
+                                        cfg.width, cfg.height, cfg.f_px)
         # the timer closes this step's epochs; a new depth map comes after it, so the marker never
         # closes an epoch (the host rewrites the depth memory between closes: docs/fixed_point.md)
         parts.append(R.tick_records([t_now]))
@@ -308,15 +325,15 @@ def run_chase(scenario, seed: int, settings: ChaseSettings = ChaseSettings(), de
             if settings.target_track:  # the track's pick among the boxes the fusion would accept
                 frame_t = frames[fi][0]
                 yaw = float(np.interp(frame_t, yaw_t, yaw_cum))
-                boxes = [b for b in frame_boxes[fi] if b.score > cfg.cnn_score_threshold]
-                if boxes:
-                    fixes = [Fix(b.cx, b.cy, frame_t / 1e6, yaw, b.score, b.w * b.h) for b in boxes]
-                    raw = boxes[pick_box(track_gains, track, fixes, cfg.width, cfg.height, cfg.f_px)]
-                    picks += raw is not top
+                boxes = [b for b in frame_boxes[fi] if b.score > track_gains.gate_score]
+                fixes = [Fix(b.cx, b.cy, frame_t / 1e6, yaw, b.score, b.w * b.h) for b in boxes]
+                i = fusion_box(track_gains, track, fixes, box_threshold, cfg.width, cfg.height, cfg.f_px)
+                raw = None if i is None else boxes[i]
+                picks += bool(i)
             det = raw if raw is not None and raw.score > cfg.cnn_score_threshold else None
             t_res = t_req + latency_us
             busy_until = t_res
-            pending.append((t_res, raw, frames[fi][0]))
+            pending.append((t_res, raw, frames[fi][0], top if settings.target_track else None))
             cnn_calls.append(CnnCall(t_req, t_res, fi, det, top))
         new_fix = None
         if res.epochs.size:

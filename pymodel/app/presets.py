@@ -27,7 +27,9 @@ figures). What the measurements said:
   (their precision is 0.07-0.47 per 0.05 bin, pooled over 12 DEV chases), and a 0.4 threshold
   raised the open-loop fused hit rate, but in the closed loop it left several chases (default,
   urban, forest) without any accepted box for seconds and the predator lost the prey: fused 0.00
-  where 0.15 gave 0.48. `diagnose scores` prints the table again when new weights land.
+  where 0.15 gave 0.48. `diagnose scores` prints the table again when new weights land. (With the
+  track pursuit the closed loop lowers the fusion's threshold to the track's `gate_score`, 0.05,
+  and holds this 0.15 itself for every box that is not the track's pick: target_track.fusion_box.)
 
 `authors`: SnnConfig's defaults unchanged.
 """

@@ -15,16 +15,14 @@ docs/closed_loop.md ran off that way). The track keeps the target's bearing inst
   last accepted one: `gate_rad`, widened by `gate_growth_rps` per second between their images;
 - a chain of CNN fixes outside the gate, built like an acquisition, switches the track to that
   object, unless a CNN fix of the tracked one scored above `acquire_score` intervenes (it resets
-  the chain). With the box pick
-  below, the fusion gets a fix of the tracked object whenever one of the frame's boxes lies in
-  the gate, so a switch needs frames in which it has none; a false alarm locked on while the prey
-  was far and weakly detected still loses the track once it is no longer detected;
-- weak boxes (at or below `acquire_score`) and SNN positions inside the gate steer the track but
-  are no evidence that it is still on its object: when the newest image of an accepted box scored
-  above `acquire_score` is older than `coast_s` the track is lost (the closed loop then steers by
-  the last fused position, as the authors' pursuit does). In far-115 a track acquired on a false
-  alarm lived the whole chase, mostly on weak boxes in its gate, while the prey was the strong
-  top box (docs/closed_loop.md);
+  the chain). With the box pick below the fusion gets the tracked object's box whenever one lies
+  in the gate, so the frame's top box, when the fusion got another, links the chain too
+  (`track_other_box`). In far-115 a track acquired on a false alarm lived the whole chase on weak
+  boxes in its gate while the prey was the strong top box elsewhere (docs/closed_loop.md);
+- boxes at or below `evidence_score` and SNN positions inside the gate steer the track but are no
+  evidence that it is still on its object: when the newest image of an accepted box scored above
+  `evidence_score` is older than `coast_s` the track is lost (the closed loop then steers by the
+  last fused position, as the authors' pursuit does);
 - while it runs, it also picks the CNN box the fusion receives (`pick_box`, a gated
   nearest-neighbour association): of the frame's boxes inside the gate, the one nearest to the
   last accepted fix, not the detector's top box. In the near-fast chase of seed 0 the top box lay
@@ -32,7 +30,12 @@ docs/closed_loop.md ran off that way). The track keeps the target's bearing inst
   (docs/closed_loop.md); the fusion, which takes one box, then moved to the false alarm, and so
   did the track after `acquire_frames` frames. Nearest, not best-scored: in near-fast-120 and -140
   a background false alarm 60-118 px from the far prey lay inside the gate, often better scored,
-  and the track walked onto it.
+  and the track walked onto it;
+- the pick may take a box scored down to `gate_score` (0.05), below the fusion's own 0.15
+  (`fusion_box`; the closed loop lowers the fusion's threshold to it and holds 0.15 for every
+  other box). The far prey often scores below 0.15 while a false alarm elsewhere outranks it
+  (near-fast-158: a box on the prey above 0.05 in 99 % of the frames, above 0.15 in 50 %), as
+  ByteTrack associates low-score detections with the tracks it already has.
 
 Angles are world azimuths (+ left) taken with the gyro-integrated yaw at the fix's image, so the
 predator's own turns do not move a world-fixed target out of the gate, and the pixel's elevation
@@ -47,8 +50,9 @@ from dataclasses import dataclass, replace
 # the version of the rules below, part of a sweep point's inputs with the gains (pymodel/app/sweep.py):
 # raise it when a rule changes, so stored points of the old rules run again. 2: weak boxes and SNN
 # positions keep no track alive and break no switch chain (2026-12-22); 3: the pick takes the
-# nearest box inside the gate, not the best-scored (2026-12-22)
-RULES_VERSION = 3
+# nearest box inside the gate, not the best-scored (2026-12-22); 4: low-score boxes in the gate, evidence
+# above 0.15, the top box the fusion did not get links a switch chain (2026-12-23)
+RULES_VERSION = 4
 
 
 @dataclass(frozen=True)
@@ -62,6 +66,14 @@ class TrackGains:
     gate_growth_rps: float = 1.0
     coast_s: float = 0.5
     associate: bool = True  # pick the fusion's CNN box inside the gate (`pick_box`); False: the top box
+    # a box above this inside a running track's gate may be picked although the fusion's own
+    # threshold (0.15) rejects it elsewhere: the far prey often scores below 0.15 while a false alarm
+    # elsewhere outranks it (near-fast-158, docs/closed_loop.md), as ByteTrack associates low-score
+    # detections with existing tracks
+    gate_score: float = 0.05
+    # a box inside the gate scored above this keeps the track alive (acquisition and switches still
+    # need acquire_score)
+    evidence_score: float = 0.15
 
 
 @dataclass(frozen=True)
@@ -106,17 +118,28 @@ def _gate(g: TrackGains, a: Fix, b: Fix) -> float:
     return g.gate_rad + g.gate_growth_rps * abs(a.image_t_s - b.image_t_s)
 
 
-def pick_box(g: TrackGains, s: TrackState, boxes: list[Fix], width: int, height: int, f_px: float) -> int:
-    """Index of the box of one frame the fusion should receive; `boxes` are that frame's CNN boxes
-    above the fusion's threshold, best first. The one inside the running track's gate nearest to
-    its last fix (of equally near ones the better scored), else the top one (0): with no track,
-    or with none of the boxes on the tracked object."""
+def pick_box(g: TrackGains, s: TrackState, boxes: list[Fix], width: int, height: int, f_px: float) -> int | None:
+    """Index of the box of one frame the fusion should receive from the running track; `boxes` are
+    that frame's CNN boxes above `gate_score`, best first. The one inside the gate nearest to the
+    track's last fix (of equally near ones the better scored); None with no track, or with none of
+    the boxes inside its gate (the fusion then gets the top box if it passes its own threshold)."""
     if not (g.associate and s.active and s.fix is not None):
-        return 0
+        return None
     inside = [(angle, i) for i, box in enumerate(boxes)
               if (angle := _angle_between(box, s.fix, width, height, f_px)) <= _gate(g, box, s.fix)]
-    return min(inside)[1] if inside else 0
+    return min(inside)[1] if inside else None
 
+
+
+def fusion_box(g: TrackGains, s: TrackState, boxes: list[Fix], threshold: float,
+               width: int, height: int, f_px: float) -> int | None:
+    """Index of the box of one frame the fusion receives, or None for "no box"; `boxes` are that
+    frame's CNN boxes above `gate_score`, best first. The running track's pick (`pick_box`), else
+    the top box if it scores above `threshold`, the fusion's own (the authors' 0.15)."""
+    i = pick_box(g, s, boxes, width, height, f_px)
+    if i is not None:
+        return i
+    return 0 if boxes and boxes[0].score > threshold else None
 
 def track_step(g: TrackGains, s: TrackState, fix: Fix | None, t_s: float,
                width: int, height: int, f_px: float) -> TrackState:
@@ -127,11 +150,13 @@ def track_step(g: TrackGains, s: TrackState, fix: Fix | None, t_s: float,
         return s
     if s.active and s.fix is not None:
         if _angle_between(fix, s.fix, width, height, f_px) <= _gate(g, fix, s.fix):
-            # every fix in the gate steers; only a box above acquire_score is evidence of the track
+            # every fix in the gate steers; a box above evidence_score keeps the track alive, one
+            # above acquire_score also breaks a switch chain
+            alive = {"confirmed_t_s": fix.image_t_s} if fix.score is not None and fix.score > g.evidence_score else {}
             strong = fix.score is not None and fix.score > g.acquire_score
-            evidence = {"confirmed_t_s": fix.image_t_s, "candidate": None, "candidate_frames": 0} if strong else {}
+            reset = {"candidate": None, "candidate_frames": 0} if strong else {}
             return replace(s, fix=fix, area_px=fix.area_px if fix.area_px > 0 else s.area_px,
-                           accepted=s.accepted + 1, **evidence)
+                           accepted=s.accepted + 1, **alive, **reset)
         s = replace(s, rejected=s.rejected + 1)
         if fix.score is None:
             return s
@@ -139,6 +164,22 @@ def track_step(g: TrackGains, s: TrackState, fix: Fix | None, t_s: float,
         return replace(s, rejected=s.rejected + 1)
     if fix.score <= g.acquire_score:  # outside the gate and weak: no evidence for a switch either
         return s
+    return _chain(g, s, fix, width, height, f_px)
+
+
+def track_other_box(g: TrackGains, s: TrackState, fix: Fix, width: int, height: int, f_px: float) -> TrackState:
+    """A CNN result's top box when the fusion received another (the pick): a strong one outside
+    the running track's gate still links a switch chain, so a track on a false alarm that keeps a
+    box in its gate cannot hide the prey's strong boxes from the switch rule."""
+    if not s.active or s.fix is None or fix.score is None or fix.score <= g.acquire_score:
+        return s
+    if _angle_between(fix, s.fix, width, height, f_px) <= _gate(g, fix, s.fix):
+        return s
+    return _chain(g, s, fix, width, height, f_px)
+
+
+def _chain(g: TrackGains, s: TrackState, fix: Fix, width: int, height: int, f_px: float) -> TrackState:
+    """Link a strong CNN fix outside the track (or with none) into the acquisition or switch chain."""
     c = s.candidate
     if c is not None and fix.image_t_s == c.image_t_s:
         return s  # the same frame delivered again: no new evidence

@@ -3,7 +3,15 @@ from dataclasses import replace
 
 import pytest
 
-from pymodel.app.target_track import Fix, TrackGains, TrackState, pick_box, track_step
+from pymodel.app.target_track import (
+    Fix,
+    TrackGains,
+    TrackState,
+    fusion_box,
+    pick_box,
+    track_other_box,
+    track_step,
+)
 
 W, H, F = 640, 480, 320 / math.tan(math.radians(40))
 CX, CY = (W - 1) / 2, (H - 1) / 2
@@ -109,19 +117,20 @@ def test_a_chain_outside_the_gate_switches_the_track_unless_the_tracked_object_i
     assert s3.active and s3.fix.x == other and s3.switches == 1 and s3.acquisitions == 1
 
 
-def test_weak_boxes_neither_build_a_switch_chain_nor_break_one_and_steer_but_do_not_keep_the_track():
+def test_weak_boxes_neither_build_a_switch_chain_nor_break_one_and_only_those_above_0_15_keep_the_track():
     s = acquired(x=CX, t=0.1)
     other = CX + 200
     s = step(s, cnn(other, 0.133), 0.14)
     s = step(s, cnn(other, 0.167, score=0.3), 0.17)  # a weak box of the other object: no evidence
     assert s.candidate_frames == 1 and s.rejected == 2
-    s = step(s, cnn(CX + 10, 0.2, score=0.2, area=900.0), 0.21)  # a weak box inside the gate steers
+    s = step(s, cnn(CX + 10, 0.2, score=0.3, area=900.0), 0.21)  # a weak box inside the gate steers
     assert s.fix.x == CX + 10 and s.area_px == 900.0 and s.accepted == 1
     assert s.candidate.x == other and s.candidate_frames == 1, "and does not break the chain"
-    for i in range(1, 12):  # weak boxes every 33 ms keep the fix fresh ...
-        s = step(s, cnn(CX + 10, 0.2 + 0.033 * i, score=0.3), 0.21 + 0.033 * i)
+    assert s.confirmed_t_s == 0.2, "above evidence_score (0.15): it keeps the track alive"
+    for i in range(1, 12):  # boxes at or below 0.15 every 33 ms keep the fix fresh ...
+        s = step(s, cnn(CX + 10, 0.2 + 0.033 * i, score=0.15), 0.21 + 0.033 * i)
     assert s.active and s.accepted == 12 and s.fix.image_t_s == pytest.approx(0.563)
-    s = step(s, cnn(CX + 10, 0.6, score=0.3), 0.61)  # ... but the last box above 0.4 was at 0.1 s
+    s = step(s, cnn(CX + 10, 0.7, score=0.15), 0.71)  # ... but the last box above 0.15 was at 0.2 s
     assert not s.active and s.losses == 1
 
 
@@ -151,18 +160,53 @@ def test_the_track_picks_the_nearest_box_inside_its_gate():
     assert pick(s, [false_alarm, other, prey]) == 2, "nearest, not best-scored"
     twin = cnn(CX - 10, 0.133, score=0.5)  # as near and as strong as the prey's: the detector's order
     assert pick(s, [false_alarm, prey, twin]) == 1 and pick(s, [false_alarm, twin, prey]) == 1
-    assert pick(s, [false_alarm, cnn(CX - 150, 0.133, score=0.6)]) == 0, "none inside: the top box"
-    assert pick(s, [false_alarm, prey], g=replace(G, associate=False)) == 0
+    assert pick(s, [false_alarm, cnn(CX - 150, 0.133, score=0.6)]) is None, "none inside: not the track's"
+    assert pick(s, [false_alarm, prey], g=replace(G, associate=False)) is None
 
 
 def test_the_pick_needs_a_running_track_and_follows_the_gate_growth():
-    assert pick(TrackState(), [cnn(CX + 150, 0.0), cnn(CX, 0.0)]) == 0, "no track: the top box"
+    assert pick(TrackState(), [cnn(CX + 150, 0.0), cnn(CX, 0.0)]) is None, "no track, no pick"
     lost = replace(acquired(x=CX), active=False)
-    assert pick(lost, [cnn(CX + 150, 0.133), cnn(CX, 0.133)]) == 0
+    assert pick(lost, [cnn(CX + 150, 0.133), cnn(CX, 0.133)]) is None
     s = acquired(x=CX)
     # 75 px (0.194 rad) away: outside the gate a frame later (0.183 rad), inside it 0.1 s later (0.25)
-    assert pick(s, [cnn(CX - 300, 0.133), cnn(CX + 75, 0.133)]) == 0
+    assert pick(s, [cnn(CX - 300, 0.133), cnn(CX + 75, 0.133)]) is None
     assert pick(s, [cnn(CX - 300, 0.2), cnn(CX + 75, 0.2)]) == 1
     # a world-fixed object stays inside the gate while the predator turns (the gyro yaw of its image)
     turned = 0.3
     assert pick(s, [cnn(CX - 300, 0.133, yaw=turned), cnn(px_at(0.0, turned), 0.133, yaw=turned)]) == 1
+
+
+def other(s, fix):
+    return track_other_box(G, s, fix, W, H, F)
+
+
+def test_a_strong_top_box_the_fusion_did_not_get_still_links_a_switch_chain():
+    # the track sits on a false alarm that keeps a weak box in its gate, so the pick sends that box
+    # while the prey, elsewhere, is the strong top box (far-115, docs/closed_loop.md)
+    s = acquired(x=CX, t=0.1)
+    prey = CX + 200
+    s = other(s, cnn(prey, 0.133))
+    s = step(s, cnn(CX, 0.133, score=0.2), 0.14)  # the picked weak box: steers, breaks no chain
+    assert s.candidate_frames == 1 and s.fix.x == CX
+    s = other(step(s, cnn(CX, 0.167, score=0.2), 0.17), cnn(prey, 0.167))
+    assert s.candidate_frames == 2 and s.switches == 0
+    s = other(s, cnn(prey, 0.2))
+    assert s.active and s.switches == 1 and s.fix.x == prey
+    assert other(s, cnn(prey + 20, 0.233)) == s, "inside the gate: the fusion's own box did the work"
+    assert other(s, cnn(CX, 0.233, score=0.4)) == s, "a weak top box is no evidence"
+    assert other(TrackState(), cnn(prey, 0.233)) == TrackState(), "no track: the fusion got the top box itself"
+
+
+def test_the_fusion_gets_a_low_score_box_only_from_the_track():
+    def box(s, boxes):
+        return fusion_box(G, s, boxes, 0.15, W, H, F)
+
+    s = acquired(x=CX)
+    false_alarm, prey = cnn(CX + 150, 0.133, score=0.12), cnn(CX + 10, 0.133, score=0.08)
+    assert box(s, [false_alarm, prey]) == 1, "the far prey below 0.15, inside the gate"
+    assert box(TrackState(), [false_alarm, prey]) is None, "no track: 0.15 holds"
+    assert box(s, [false_alarm]) is None, "outside the gate: 0.15 holds"
+    strong = replace(false_alarm, score=0.3)
+    assert box(s, [strong]) == 0 and box(TrackState(), [strong, prey]) == 0
+    assert box(s, []) is None and box(TrackState(), []) is None
