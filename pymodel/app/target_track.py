@@ -118,6 +118,11 @@ def _gate(g: TrackGains, a: Fix, b: Fix) -> float:
     return g.gate_rad + g.gate_growth_rps * abs(a.image_t_s - b.image_t_s)
 
 
+def _in_gate(g: TrackGains, s: TrackState, fix: Fix, width: int, height: int, f_px: float) -> bool:
+    """Whether `fix` lies inside the gate around the track's last fix (the track may be lost)."""
+    return s.fix is not None and _angle_between(fix, s.fix, width, height, f_px) <= _gate(g, fix, s.fix)
+
+
 def pick_box(g: TrackGains, s: TrackState, boxes: list[Fix], width: int, height: int, f_px: float) -> int | None:
     """Index of the box of one frame the fusion should receive from the running track; `boxes` are
     that frame's CNN boxes above `gate_score`, best first. The one inside the gate nearest to the
@@ -125,10 +130,9 @@ def pick_box(g: TrackGains, s: TrackState, boxes: list[Fix], width: int, height:
     the boxes inside its gate (the fusion then gets the top box if it passes its own threshold)."""
     if not (g.associate and s.active and s.fix is not None):
         return None
-    inside = [(angle, i) for i, box in enumerate(boxes)
-              if (angle := _angle_between(box, s.fix, width, height, f_px)) <= _gate(g, box, s.fix)]
+    inside = [(_angle_between(box, s.fix, width, height, f_px), i) for i, box in enumerate(boxes)
+              if _in_gate(g, s, box, width, height, f_px)]
     return min(inside)[1] if inside else None
-
 
 
 def fusion_box(g: TrackGains, s: TrackState, boxes: list[Fix], threshold: float,
@@ -141,6 +145,7 @@ def fusion_box(g: TrackGains, s: TrackState, boxes: list[Fix], threshold: float,
         return i
     return 0 if boxes and boxes[0].score > threshold else None
 
+
 def track_step(g: TrackGains, s: TrackState, fix: Fix | None, t_s: float,
                width: int, height: int, f_px: float) -> TrackState:
     """Advance the track to time `t_s` with this step's fresh fused position (None: none)."""
@@ -149,7 +154,7 @@ def track_step(g: TrackGains, s: TrackState, fix: Fix | None, t_s: float,
     if fix is None:
         return s
     if s.active and s.fix is not None:
-        if _angle_between(fix, s.fix, width, height, f_px) <= _gate(g, fix, s.fix):
+        if _in_gate(g, s, fix, width, height, f_px):
             # every fix in the gate steers; a box above evidence_score keeps the track alive, one
             # above acquire_score also breaks a switch chain
             alive = {"confirmed_t_s": fix.image_t_s} if fix.score is not None and fix.score > g.evidence_score else {}
@@ -173,7 +178,7 @@ def track_other_box(g: TrackGains, s: TrackState, fix: Fix, width: int, height: 
     box in its gate cannot hide the prey's strong boxes from the switch rule."""
     if not s.active or s.fix is None or fix.score is None or fix.score <= g.acquire_score:
         return s
-    if _angle_between(fix, s.fix, width, height, f_px) <= _gate(g, fix, s.fix):
+    if _in_gate(g, s, fix, width, height, f_px):
         return s
     return _chain(g, s, fix, width, height, f_px)
 
