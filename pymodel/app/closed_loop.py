@@ -223,6 +223,10 @@ def run_chase(scenario, seed: int, settings: ChaseSettings = ChaseSettings(), de
     box_threshold = dict(settings.snn_overrides).get("cnn_score_threshold", SnnConfig.cnn_score_threshold)
     yaw_t: list[int] = [0]
     yaw_cum: list[float] = [0.0]
+
+    def box_fix(b, frame_t: int) -> Fix:  # a CNN box as the track sees it, with the gyro yaw of its frame
+        return Fix(b.cx, b.cy, frame_t / 1e6, float(np.interp(frame_t, yaw_t, yaw_cum)), b.score, b.w * b.h)
+
     fix_yaw = 0.0
     last_cnn_frame_t = 0
     last_cnn = None  # the last CNN result in the stream (a Detection or None)
@@ -284,10 +288,7 @@ def run_chase(scenario, seed: int, settings: ChaseSettings = ChaseSettings(), de
             parts.append(detection_record(t_res, det))
             last_cnn_frame_t, last_cnn = frame_t, det
             if settings.target_track and top_box is not None and top_box is not det:
-                yaw = float(np.interp(frame_t, yaw_t, yaw_cum))
-                track = track_other_box(track_gains, track, Fix(top_box.cx, top_box.cy, frame_t / 1e6, yaw,
-                                                                top_box.score, top_box.w * top_box.h),
-                                        cfg.width, cfg.height, cfg.f_px)
+                track = track_other_box(track_gains, track, box_fix(top_box, frame_t), cfg.width, cfg.height, cfg.f_px)
         # the timer closes this step's epochs; a new depth map comes after it, so the marker never
         # closes an epoch (the host rewrites the depth memory between closes: docs/fixed_point.md)
         parts.append(R.tick_records([t_now]))
@@ -322,11 +323,9 @@ def run_chase(scenario, seed: int, settings: ChaseSettings = ChaseSettings(), de
             # at or below it clears the lock exactly like no box), and a replay with another
             # threshold sees what the detector said
             top = raw = detections[fi]
-            if settings.target_track:  # the track's pick among the boxes the fusion would accept
-                frame_t = frames[fi][0]
-                yaw = float(np.interp(frame_t, yaw_t, yaw_cum))
+            if settings.target_track:  # the box the fusion gets with the track (target_track.fusion_box)
                 boxes = [b for b in frame_boxes[fi] if b.score > track_gains.gate_score]
-                fixes = [Fix(b.cx, b.cy, frame_t / 1e6, yaw, b.score, b.w * b.h) for b in boxes]
+                fixes = [box_fix(b, frames[fi][0]) for b in boxes]
                 i = fusion_box(track_gains, track, fixes, box_threshold, cfg.width, cfg.height, cfg.f_px)
                 raw = None if i is None else boxes[i]
                 picks += bool(i)
