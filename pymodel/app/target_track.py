@@ -30,7 +30,9 @@ docs/closed_loop.md ran off that way). The track keeps the target's bearing inst
   (docs/closed_loop.md); the fusion, which takes one box, then moved to the false alarm, and so
   did the track after `acquire_frames` frames. Nearest, not best-scored: in near-fast-120 and -140
   a background false alarm 60-118 px from the far prey lay inside the gate, often better scored,
-  and the track walked onto it;
+  and the track walked onto it. But a strong box (above `acquire_score`) in the gate goes before
+  any weaker one, as ByteTrack associates high-score detections first: in near-fast-1 weak boxes
+  beside the prey walked the last fix off it while the prey's strong box stayed in the gate;
 - the pick may take a box scored down to `gate_score` (0.05), below the fusion's own 0.15
   (`fusion_box`; the closed loop lowers the fusion's threshold to it and holds 0.15 for every
   other box). The far prey often scores below 0.15 while a false alarm elsewhere outranks it
@@ -51,8 +53,9 @@ from dataclasses import dataclass, replace
 # raise it when a rule changes, so stored points of the old rules run again. 2: weak boxes and SNN
 # positions keep no track alive and break no switch chain (2026-12-22); 3: the pick takes the
 # nearest box inside the gate, not the best-scored (2026-12-22); 4: low-score boxes in the gate, evidence
-# above 0.15, the top box the fusion did not get links a switch chain (2026-12-23)
-RULES_VERSION = 4
+# above 0.15, the top box the fusion did not get links a switch chain (2026-12-23); 5: the pick prefers
+# a strong box in the gate to a nearer weak one (2026-12-23)
+RULES_VERSION = 5
 
 
 @dataclass(frozen=True)
@@ -125,14 +128,16 @@ def _in_gate(g: TrackGains, s: TrackState, fix: Fix, width: int, height: int, f_
 
 def pick_box(g: TrackGains, s: TrackState, boxes: list[Fix], width: int, height: int, f_px: float) -> int | None:
     """Index of the box of one frame the fusion should receive from the running track; `boxes` are
-    that frame's CNN boxes above `gate_score`, best first. The one inside the gate nearest to the
-    track's last fix (of equally near ones the better scored); None with no track, or with none of
-    the boxes inside its gate (the fusion then gets the top box if it passes its own threshold)."""
+    that frame's CNN boxes above `gate_score`, best first. In two stages, as ByteTrack associates:
+    the strong box (above `acquire_score`) inside the gate nearest to the track's last fix, else
+    the nearest of the weaker ones inside it (of equally near ones the better scored); None with no
+    track, or with none of the boxes inside its gate (the fusion then gets the top box if it passes
+    its own threshold)."""
     if not (g.associate and s.active and s.fix is not None):
         return None
-    inside = [(_angle_between(box, s.fix, width, height, f_px), i) for i, box in enumerate(boxes)
-              if _in_gate(g, s, box, width, height, f_px)]
-    return min(inside)[1] if inside else None
+    inside = [(box.score <= g.acquire_score, _angle_between(box, s.fix, width, height, f_px), i)
+              for i, box in enumerate(boxes) if _in_gate(g, s, box, width, height, f_px)]
+    return min(inside)[2] if inside else None
 
 
 def fusion_box(g: TrackGains, s: TrackState, boxes: list[Fix], threshold: float,

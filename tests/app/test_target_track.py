@@ -164,6 +164,19 @@ def test_the_track_picks_the_nearest_box_inside_its_gate():
     assert pick(s, [false_alarm, prey], g=replace(G, associate=False)) is None
 
 
+def test_a_strong_box_in_the_gate_outranks_a_nearer_weak_one():
+    # near-fast-1 (docs/closed_loop.md): weak boxes beside the prey walked the track's last fix off
+    # it while the prey's strong box stayed in the gate; the nearest-box pick kept the weak ones
+    s = acquired(x=CX)
+    weak, prey = cnn(CX - 5, 0.133, score=0.12), cnn(CX + 40, 0.133, score=0.73)
+    assert pick(s, [prey, weak]) == 0 and pick(s, [weak, prey]) == 1, "strong first, then nearest"
+    fair = replace(weak, score=0.4)  # not above acquire_score: still the weak stage
+    assert pick(s, [prey, fair]) == 0
+    assert pick(s, [weak, cnn(CX + 150, 0.133, score=0.9)]) == 0, "a weak box in the gate before a strong one outside"
+    near_weak, far_weak = cnn(CX + 3, 0.133, score=0.06), cnn(CX + 30, 0.133, score=0.3)
+    assert pick(s, [far_weak, near_weak]) == 1, "no strong box: the nearest weak one"
+
+
 def test_the_pick_needs_a_running_track_and_follows_the_gate_growth():
     assert pick(TrackState(), [cnn(CX + 150, 0.0), cnn(CX, 0.0)]) is None, "no track, no pick"
     lost = replace(acquired(x=CX), active=False)
