@@ -96,7 +96,7 @@ class TrackState:
     active: bool = False
     fix: Fix | None = None  # the last accepted fix: what steers the pursuit
     area_px: float = 0.0  # box area of the last accepted CNN fix (the pursuit's distance proxy)
-    confirmed_t_s: float = 0.0  # image time of the last accepted CNN fix scored above acquire_score
+    confirmed_t_s: float = 0.0  # image time of the last accepted CNN fix scored above evidence_score
     candidate: Fix | None = None  # the last CNN fix of a chain outside the track (or with no track)
     candidate_frames: int = 0
     accepted: int = 0
@@ -121,6 +121,11 @@ def _gate(g: TrackGains, a: Fix, b: Fix) -> float:
     return g.gate_rad + g.gate_growth_rps * abs(a.image_t_s - b.image_t_s)
 
 
+def _strong(g: TrackGains, fix: Fix) -> bool:
+    """A CNN fix scored above `acquire_score`: what starts, switches and breaks chains (an SNN fix is not)."""
+    return fix.score is not None and fix.score > g.acquire_score
+
+
 def _in_gate(g: TrackGains, s: TrackState, fix: Fix, width: int, height: int, f_px: float) -> bool:
     """Whether `fix` lies inside the gate around the track's last fix (the track may be lost)."""
     return s.fix is not None and _angle_between(fix, s.fix, width, height, f_px) <= _gate(g, fix, s.fix)
@@ -135,7 +140,7 @@ def pick_box(g: TrackGains, s: TrackState, boxes: list[Fix], width: int, height:
     its own threshold)."""
     if not (g.associate and s.active and s.fix is not None):
         return None
-    inside = [(box.score <= g.acquire_score, _angle_between(box, s.fix, width, height, f_px), i)
+    inside = [(not _strong(g, box), _angle_between(box, s.fix, width, height, f_px), i)
               for i, box in enumerate(boxes) if _in_gate(g, s, box, width, height, f_px)]
     return min(inside)[2] if inside else None
 
@@ -163,16 +168,15 @@ def track_step(g: TrackGains, s: TrackState, fix: Fix | None, t_s: float,
             # every fix in the gate steers; a box above evidence_score keeps the track alive, one
             # above acquire_score also breaks a switch chain
             alive = {"confirmed_t_s": fix.image_t_s} if fix.score is not None and fix.score > g.evidence_score else {}
-            strong = fix.score is not None and fix.score > g.acquire_score
-            reset = {"candidate": None, "candidate_frames": 0} if strong else {}
+            reset = {"candidate": None, "candidate_frames": 0} if _strong(g, fix) else {}
             return replace(s, fix=fix, area_px=fix.area_px if fix.area_px > 0 else s.area_px,
                            accepted=s.accepted + 1, **alive, **reset)
         s = replace(s, rejected=s.rejected + 1)
         if fix.score is None:
             return s
-    elif fix.score is None or fix.score <= g.acquire_score:  # an SNN position or a weak box never starts a track
+    elif not _strong(g, fix):  # an SNN position or a weak box never starts a track
         return replace(s, rejected=s.rejected + 1)
-    if fix.score <= g.acquire_score:  # outside the gate and weak: no evidence for a switch either
+    if not _strong(g, fix):  # outside the gate and weak: no evidence for a switch either
         return s
     return _chain(g, s, fix, width, height, f_px)
 
@@ -181,7 +185,7 @@ def track_other_box(g: TrackGains, s: TrackState, fix: Fix, width: int, height: 
     """A CNN result's top box when the fusion received another (the pick): a strong one outside
     the running track's gate still links a switch chain, so a track on a false alarm that keeps a
     box in its gate cannot hide the prey's strong boxes from the switch rule."""
-    if not s.active or s.fix is None or fix.score is None or fix.score <= g.acquire_score:
+    if not s.active or s.fix is None or not _strong(g, fix):
         return s
     if _in_gate(g, s, fix, width, height, f_px):
         return s
