@@ -1,10 +1,18 @@
 """Box encoding (training targets) and decoding (head map -> scored boxes), IoU and NMS.
 
 Head layout (see ``models.py``): per stride-8 cell, ``[obj, ox, oy, lw, lh]``. The centre of a box
-is at ``((i + sigmoid(ox)) * s, (j + sigmoid(oy)) * s)`` for cell column i, row j and stride s; its
-size is ``(exp(lw) * s, exp(lh) * s)``. The objectness is a CenterNet-style heat map: the cell that
-holds the centre is the positive, its neighbours are down-weighted negatives (a Gaussian whose
-radius follows the box size), which tolerates the one-cell ambiguity of small boxes.
+is at ``((i + offset(ox)) * s, (j + offset(oy)) * s)`` for cell column i, row j and stride s, with
+``offset(o) = (2 r + 1) sigmoid(o) - r`` for the regression radius r; its size is
+``(exp(lw) * s, exp(lh) * s)``. The objectness is a CenterNet-style heat map: the cell that holds the
+centre is the positive, its neighbours are down-weighted negatives (a Gaussian whose radius follows
+the box size), which tolerates the one-cell ambiguity of small boxes.
+
+The regression radius r says which cells learn the box: r = 0 (the shipped weights until
+2026-12-24) the centre cell only, as CenterNet does, so the offset stays inside its cell; r = 1
+the 3 x 3 cells around it, each with an offset that reaches the centre from there (-1 to 2 cells),
+as FCOS and YOLOv5 train several cells per box. When the score peaks on a neighbour of the centre
+cell, which happens for drones cut by the frame edge, r = 0 decodes that neighbour's untrained box.
+A checkpoint records its r (``TrainConfig.reg_radius``); decoding must use the same.
 
 Boxes here are ``(cx, cy, w, h)`` in pixels of the network input unless a function says otherwise.
 """
@@ -18,15 +26,22 @@ from torch.nn import functional as F
 LOG_SIZE_CLAMP = (-4.0, 6.0)  # exp(6) * 8 = 3227 px: wider than any frame; keeps exp() finite
 
 
+def cell_offset(o: torch.Tensor, reg_radius: int) -> torch.Tensor:
+    """Head offset logits -> the box centre's offset from its cell's corner, in cells."""
+    return (2 * reg_radius + 1) * torch.sigmoid(o) - reg_radius
+
+
 def encode_targets(
-    boxes: list[np.ndarray], grid_hw: tuple[int, int], stride: int
+    boxes: list[np.ndarray], grid_hw: tuple[int, int], stride: int, reg_radius: int = 0
 ) -> tuple[torch.Tensor, torch.Tensor, torch.Tensor]:
     """Training targets for a batch.
 
     ``boxes[b]`` is a ``(k, 4)`` float array of ``(cx, cy, w, h)`` in input pixels (k may be 0).
     Returns ``heat (N, 1, gh, gw)`` (1 at centre cells, Gaussian falloff around them),
-    ``reg (N, 4, gh, gw)`` (offset in [0, 1) and log size in stride units at centre cells) and
-    ``mask (N, 1, gh, gw)`` (1 where ``reg`` is defined).
+    ``reg (N, 4, gh, gw)`` (the offset as the sigmoid's target in [0, 1), and the log size in stride
+    units, at the cells within ``reg_radius`` of a centre cell) and ``mask (N, 1, gh, gw)`` (1 where
+    ``reg`` is defined). A cell near two boxes learns the one whose centre cell it is, else the one
+    whose centre is nearer.
     """
     gh, gw = grid_hw
     n = len(boxes)
@@ -35,6 +50,7 @@ def encode_targets(
     mask = np.zeros((n, 1, gh, gw), np.float32)
     jj, ii = np.mgrid[0:gh, 0:gw]
     for b, bx in enumerate(boxes):
+        claim = np.full((gh, gw), np.inf)  # per cell: the rank of the box it learns (lower wins)
         for cx, cy, w, h in np.asarray(bx, np.float64).reshape(-1, 4):
             gx, gy = cx / stride, cy / stride
             i, j = min(max(int(gx), 0), gw - 1), min(max(int(gy), 0), gh - 1)
@@ -43,18 +59,26 @@ def encode_targets(
             g = np.exp(-((ii - i) ** 2 + (jj - j) ** 2) / (2 * sigma * sigma)).astype(np.float32)
             heat[b, 0] = np.maximum(heat[b, 0], g)
             heat[b, 0, j, i] = 1.0
-            reg[b, :, j, i] = (
-                gx - i,
-                gy - j,
-                np.log(max(w, 1.0) / stride),
-                np.log(max(h, 1.0) / stride),
-            )
-            mask[b, 0, j, i] = 1.0
+            span = 2 * reg_radius + 1
+            for jc in range(max(j - reg_radius, 0), min(j + reg_radius + 1, gh)):
+                for ic in range(max(i - reg_radius, 0), min(i + reg_radius + 1, gw)):
+                    # distance to the box centre, plus 3 (more than any in the 3 x 3) off the centre cell
+                    rank = np.hypot(gx - ic - 0.5, gy - jc - 0.5) + (0.0 if (ic, jc) == (i, j) else 3.0)
+                    if rank >= claim[jc, ic]:
+                        continue
+                    claim[jc, ic] = rank
+                    reg[b, :, jc, ic] = (
+                        (gx - ic + reg_radius) / span,
+                        (gy - jc + reg_radius) / span,
+                        np.log(max(w, 1.0) / stride),
+                        np.log(max(h, 1.0) / stride),
+                    )
+                    mask[b, 0, jc, ic] = 1.0
     return torch.from_numpy(heat), torch.from_numpy(reg), torch.from_numpy(mask)
 
 
-def giou_loss(out: torch.Tensor, reg: torch.Tensor, mask: torch.Tensor) -> torch.Tensor:
-    """Sum over centre cells of ``1 - GIoU`` between the decoded and the target box (stride units).
+def giou_loss(out: torch.Tensor, reg: torch.Tensor, mask: torch.Tensor, reg_radius: int = 0) -> torch.Tensor:
+    """Sum over regression cells of ``1 - GIoU`` between the decoded and the target box (stride units).
 
     The L1 on log size treats a 10 % error alike on every box; AP50 counts IoU, which this term
     optimises directly (offset and size errors together).
@@ -62,9 +86,10 @@ def giou_loss(out: torch.Tensor, reg: torch.Tensor, mask: torch.Tensor) -> torch
     m = mask[:, 0] > 0
     if not bool(m.any()):
         return out.sum() * 0.0
-    po = torch.sigmoid(out[:, 1:3]).permute(0, 2, 3, 1)[m]
+    span = 2 * reg_radius + 1
+    po = cell_offset(out[:, 1:3], reg_radius).permute(0, 2, 3, 1)[m]
     ps = torch.exp(out[:, 3:5].clamp(*LOG_SIZE_CLAMP)).permute(0, 2, 3, 1)[m]
-    to = reg[:, 0:2].permute(0, 2, 3, 1)[m]
+    to = (span * reg[:, 0:2] - reg_radius).permute(0, 2, 3, 1)[m]
     ts = torch.exp(reg[:, 2:4]).permute(0, 2, 3, 1)[m]
     p0, p1 = po - ps / 2, po + ps / 2
     t0, t1 = to - ts / 2, to + ts / 2
@@ -76,13 +101,15 @@ def giou_loss(out: torch.Tensor, reg: torch.Tensor, mask: torch.Tensor) -> torch
 
 
 def detection_loss(
-    out: torch.Tensor, heat: torch.Tensor, reg: torch.Tensor, mask: torch.Tensor, giou_weight: float = 0.0
+    out: torch.Tensor, heat: torch.Tensor, reg: torch.Tensor, mask: torch.Tensor, giou_weight: float = 0.0,
+    reg_radius: int = 0,
 ) -> tuple[torch.Tensor, dict[str, float]]:
-    """CenterNet loss: penalty-reduced focal loss on the heat map, L1 on offset and log size, and
-    (``giou_weight`` > 0) a GIoU term on the decoded box.
+    """CenterNet loss: penalty-reduced focal loss on the heat map, L1 on offset (in cells) and log
+    size, and (``giou_weight`` > 0) a GIoU term on the decoded box.
 
-    Normalised by the number of objects (at least 1, so frames without a drone still teach
-    the negatives).
+    The focal term is normalised by the number of objects (at least 1, so frames without a drone
+    still teach the negatives), the box terms by the number of regression cells (the same with
+    ``reg_radius`` 0).
     """
     logit = out[:, :1]
     p = torch.sigmoid(logit).clamp(1e-4, 1 - 1e-4)
@@ -90,22 +117,22 @@ def detection_loss(
     neg_w = (1 - heat) ** 4
     pos_loss = -(torch.log(p) * (1 - p) ** 2 * pos).sum()
     neg_loss = -(torch.log(1 - p) * p**2 * neg_w * (1 - pos)).sum()
-    n_obj = mask.sum().clamp(min=1.0)
-    focal = (pos_loss + neg_loss) / n_obj
+    focal = (pos_loss + neg_loss) / pos.sum().clamp(min=1.0)
+    n_cells = mask.sum().clamp(min=1.0)
     off = torch.sigmoid(out[:, 1:3])
-    l_off = (F.l1_loss(off, reg[:, 0:2], reduction="none") * mask).sum() / n_obj
-    l_size = (F.l1_loss(out[:, 3:5], reg[:, 2:4], reduction="none") * mask).sum() / n_obj
+    l_off = (F.l1_loss(off, reg[:, 0:2], reduction="none") * mask).sum() * (2 * reg_radius + 1) / n_cells
+    l_size = (F.l1_loss(out[:, 3:5], reg[:, 2:4], reduction="none") * mask).sum() / n_cells
     total = focal + l_off + l_size
     parts = {"focal": float(focal.detach()), "offset": float(l_off.detach()), "size": float(l_size.detach())}
     if giou_weight > 0:
-        l_giou = giou_loss(out, reg, mask) / n_obj
+        l_giou = giou_loss(out, reg, mask, reg_radius) / n_cells
         total = total + giou_weight * l_giou
         parts["giou"] = float(l_giou.detach())
     return total, parts
 
 
 def decode(
-    out: torch.Tensor, stride: int, min_score: float, top_k: int = 20
+    out: torch.Tensor, stride: int, min_score: float, top_k: int = 20, reg_radius: int = 0
 ) -> list[np.ndarray]:
     """Head map ``(N, 5, gh, gw)`` -> per image a ``(k, 5)`` array ``(cx, cy, w, h, score)``.
 
@@ -127,8 +154,8 @@ def decode(
         s, idx = s[keep], idx[keep]
         j, i = idx // gw, idx % gw
         cell = out[b, :, j, i]  # (5, k)
-        cx = (i.to(out.dtype) + torch.sigmoid(cell[1])) * stride
-        cy = (j.to(out.dtype) + torch.sigmoid(cell[2])) * stride
+        cx = (i.to(out.dtype) + cell_offset(cell[1], reg_radius)) * stride
+        cy = (j.to(out.dtype) + cell_offset(cell[2], reg_radius)) * stride
         w = torch.exp(cell[3].clamp(*LOG_SIZE_CLAMP)) * stride
         h = torch.exp(cell[4].clamp(*LOG_SIZE_CLAMP)) * stride
         det = torch.stack([cx, cy, w, h, s], 1).numpy().astype(np.float64)

@@ -135,7 +135,7 @@ class Detector:
         floor = self.min_score if min_score is None else float(min_score)
         sx, sy = w / iw, h / ih
         results = []
-        for det in decode(out, STRIDE, floor):
+        for det in decode(out, STRIDE, floor, reg_radius=self.model.reg_radius):
             results.append([Detection(float(cx * sx), float(cy * sy), float(bw * sx), float(bh * sy), float(s))
                             for cx, cy, bw, bh, s in det])
         return results
@@ -202,9 +202,14 @@ def load_detector(variant: str, path: str | os.PathLike | None = None,
     if trained_hw is not None and tuple(trained_hw) != VARIANTS[variant].input_hw:
         raise InputError(str(p), "meta.input_hw", f"trained at {trained_hw[0]} x {trained_hw[1]} (H x W), but "
                          f"{variant} runs at {VARIANTS[variant].input_hw[0]} x {VARIANTS[variant].input_hw[1]}")
-    model = build_model(variant)
+    meta = ckpt.get("meta", {})
+    # checkpoints from before the regression radius learnt the centre cell only
+    reg_radius = meta.get("train", {}).get("config", {}).get("reg_radius", 0)
+    if reg_radius not in (0, 1):
+        raise InputError(str(p), "meta.train.config.reg_radius", f"must be 0 or 1, got {reg_radius!r}")
+    model = build_model(variant, reg_radius)
     try:
         model.load_state_dict(ckpt["state_dict"])
     except RuntimeError as exc:
         raise InputError(str(p), "state_dict", f"does not fit the {variant} network: {exc}") from exc
-    return Detector(variant, model, ckpt.get("meta", {}), min_score)
+    return Detector(variant, model, meta, min_score)

@@ -12,7 +12,7 @@ They span accuracy against latency the way the paper's families do:
   towers of two 3x3 convolutions each); RetinaNet-ResNet50 is what the authors' code ran.
 
 Every network maps a normalised image ``(N, 3, H, W)`` (H, W multiples of 16) to a raw head map
-``(N, 5, H/8, W/8)``: channel 0 the objectness logit, 1-2 the centre offset inside the cell (logits
+``(N, 5, H/8, W/8)``: channel 0 the objectness logit, 1-2 the centre offset from the cell (logits
 of a sigmoid), 3-4 the log box width and height in units of the stride. Decoding is in ``boxes.py``.
 Backbones reach stride 16 for context and merge back into stride 8 (an FPN-like top-down add) so
 that small far drones keep their resolution.
@@ -189,8 +189,16 @@ VARIANTS: dict[str, VariantSpec] = {
 }
 
 
-def build_model(variant: str) -> nn.Module:
-    """A freshly initialised network of ``variant`` (call ``torch.manual_seed`` first for determinism)."""
+def build_model(variant: str, reg_radius: int = 0) -> nn.Module:
+    """A freshly initialised network of ``variant`` (call ``torch.manual_seed`` first for determinism).
+
+    ``reg_radius`` (kept as the attribute ``reg_radius``, which decoding reads) is how far from a
+    box's centre cell the head learns the box (``boxes.py``); it is part of what a checkpoint records.
+    """
     if variant not in VARIANTS:
         raise KeyError(f"unknown CNN variant {variant!r}; known: {', '.join(VARIANTS)}")
-    return VARIANTS[variant].build()
+    if reg_radius not in (0, 1):
+        raise ValueError(f"reg_radius must be 0 or 1, got {reg_radius!r}")
+    model = VARIANTS[variant].build()
+    model.reg_radius = reg_radius
+    return model

@@ -107,7 +107,10 @@ def train_variant(variant: str, paths: dict[str, Path], out_dir: Path, cfg: Trai
 
 def trained_alike(meta: dict[str, Any], variant: str, cfg: TrainConfig) -> bool:
     """Whether a checkpoint's metadata records the same recipe, data and input size as ``cfg`` now."""
-    return (meta.get("train", {}).get("config") == asdict(cfg)
+    stored = meta.get("train", {}).get("config")
+    # a field added to TrainConfig since the checkpoint was trained had its default then
+    stored = {**asdict(TrainConfig()), **stored} if isinstance(stored, dict) else stored
+    return (stored == asdict(cfg)
             and meta.get("datasets") == {k: asdict(v) for k, v in DATASETS.items()}
             and meta.get("input_hw") == list(VARIANTS[variant].input_hw))
 
@@ -232,6 +235,8 @@ def _recipe(c: dict[str, Any]) -> str:
         parts.append(f"GIoU loss weight {c['giou_weight']}")
     if c.get("keep_cut_boxes"):
         parts.append("drones cut by the crop edge kept as clipped boxes")
+    if c.get("reg_radius", 0) > 0:
+        parts.append(f"box regressed at the {2 * c['reg_radius'] + 1} x {2 * c['reg_radius'] + 1} cells around its centre")
     if c.get("hard_negative_p", 0.0) > 0:
         parts.append(f"hard negatives: {c['hard_negative_p']:.0%} of background crops on mined false alarms "
                      f"(top {c['mine_per_frame']} per frame, score >= {c['mine_min_score']}, "

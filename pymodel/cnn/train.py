@@ -81,6 +81,8 @@ class TrainConfig:
     mine_every: int = 10  # epochs between two mining scans of the training frames
     mine_per_frame: int = 3  # false alarms kept per frame
     mine_min_score: float = 0.05  # a detection below this score is not worth a crop
+    # cells around a box's centre cell that learn its box (boxes.py): 0 the centre cell only, 1 the 3 x 3
+    reg_radius: int = 0
 
 
 def seed_everything(seed: int, threads: int) -> None:
@@ -231,7 +233,7 @@ def train_model(variant: str, images: np.ndarray, boxes: list[np.ndarray], cfg: 
         raise ValueError(f"images are {images.shape[1:3]}, {variant} expects {spec.input_hw}")
     seed_everything(cfg.seed, cfg.threads)
     rng = np.random.default_rng(cfg.seed)
-    model = build_model(variant)
+    model = build_model(variant, cfg.reg_radius)
     model.train()
     opt = torch.optim.AdamW(model.parameters(), lr=cfg.lr, weight_decay=cfg.weight_decay)
     n = len(images)
@@ -260,11 +262,11 @@ def train_model(variant: str, images: np.ndarray, boxes: list[np.ndarray], cfg: 
             idx = order[bi * cfg.batch_size:(bi + 1) * cfg.batch_size]
             imgs, bxs = augment(images[idx], [boxes[i] for i in idx], rng, cfg,
                                 None if spots is None else [spots[i] for i in idx])
-            heat, reg, mask = encode_targets(bxs, grid, STRIDE)
+            heat, reg, mask = encode_targets(bxs, grid, STRIDE, cfg.reg_radius)
             for g in opt.param_groups:
                 g["lr"] = lr_at(step, total, cfg)
             out = model(to_tensor(imgs))
-            loss, parts = detection_loss(out, heat, reg, mask, cfg.giou_weight)
+            loss, parts = detection_loss(out, heat, reg, mask, cfg.giou_weight, cfg.reg_radius)
             opt.zero_grad(set_to_none=True)
             loss.backward()
             opt.step()
@@ -282,11 +284,12 @@ def train_model(variant: str, images: np.ndarray, boxes: list[np.ndarray], cfg: 
 @torch.inference_mode()
 def predict(model: torch.nn.Module, images: np.ndarray, min_score: float = 0.01,
             batch_size: int = 16) -> list[np.ndarray]:
-    """Detections ``(k, 5)`` in input pixels for images already at the network input size."""
+    """Detections ``(k, 5)`` in input pixels for images already at the network input size (a model
+    of ``build_model``, which carries its ``reg_radius``)."""
     model.eval()
     dets: list[np.ndarray] = []
     for s in range(0, len(images), batch_size):
-        dets.extend(decode(model(to_tensor(images[s:s + batch_size])), STRIDE, min_score))
+        dets.extend(decode(model(to_tensor(images[s:s + batch_size])), STRIDE, min_score, reg_radius=model.reg_radius))
     return dets
 
 

@@ -91,6 +91,8 @@ def test_hard_negative_crops_hold_the_mined_spot():
 class _FixedHead(torch.nn.Module):
     """A 'network' whose head map has two confident peaks: at cell (4, 2) and at cell (10, 6)."""
 
+    reg_radius = 0  # what decoding reads off a network of build_model
+
     def forward(self, x: torch.Tensor) -> torch.Tensor:
         out = torch.full((x.shape[0], 5, x.shape[2] // 8, x.shape[3] // 8), -10.0)
         out[:, 3:5] = 0.0  # 8 x 8 px boxes

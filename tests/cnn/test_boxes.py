@@ -34,6 +34,44 @@ def test_encode_decode_round_trip():
     np.testing.assert_allclose(got[:, :4], boxes[0], atol=2e-2)
 
 
+def test_radius_one_learns_the_box_at_the_3x3_cells_and_decodes_it_from_any():
+    """With reg_radius 1 each of the 3 x 3 cells around the centre cell holds the box's target: a
+    score peak on a neighbour (as for a drone cut by the frame edge) decodes the true box."""
+    box = np.array([[37.3, 21.9, 12.0, 9.0]])
+    heat, reg, mask = encode_targets([box], (24, 32), 8, reg_radius=1)
+    assert mask.sum() == 9 and heat.eq(1.0).sum() == 1, "nine regression cells, one positive"
+    assert float(reg[:, :2][mask.expand(-1, 2, -1, -1) > 0].min()) > 0.0 and float(reg[:, :2].max()) < 1.0
+    head = head_from_targets(heat, reg, mask)
+    for dj, di in [(0, 0), (-1, 1), (1, -1), (0, 1)]:
+        out = head.clone()
+        out[:, 0] = -8.0
+        out[0, 0, 2 + dj, 4 + di] = 6.0  # the centre cell is (4, 2)
+        d = decode(out, 8, min_score=0.5, reg_radius=1)[0]
+        np.testing.assert_allclose(d[0, :4], box[0], atol=2e-2, err_msg=f"peak at offset {(di, dj)}")
+    wrong = decode(out, 8, min_score=0.5, reg_radius=0)[0]
+    assert abs(wrong[0, 0] - box[0, 0]) > 4, "decoding with the other radius misplaces the box"
+    lg, _ = detection_loss(head, heat, reg, mask, giou_weight=1.0, reg_radius=1)
+    assert float(giou_loss(head, reg, mask, reg_radius=1)) == pytest.approx(0.0, abs=1e-2)
+    shifted = head.clone()
+    shifted[:, 1] += 1.0
+    lb, _ = detection_loss(shifted, heat, reg, mask, giou_weight=1.0, reg_radius=1)
+    assert float(lg) < float(lb)
+
+
+def test_radius_one_near_the_grid_edge_and_between_two_boxes():
+    """Cells off the grid are skipped; a cell between two boxes learns the one whose centre cell it
+    is, else the one with the nearer centre."""
+    heat, reg, mask = encode_targets([np.array([[3.0, 3.0, 6.0, 6.0]])], (6, 8), 8, reg_radius=1)
+    assert mask.sum() == 4, "the centre cell (0, 0) has three neighbours on the grid"
+    a, b = np.array([10.0, 12.0, 8.0, 8.0]), np.array([27.0, 12.0, 8.0, 8.0])  # centre cells (1, 1), (3, 1)
+    heat, reg, mask = encode_targets([np.stack([a, b])], (6, 8), 8, reg_radius=1)
+    assert mask[0, 0, 1, 2] == 1
+    np.testing.assert_allclose(float(reg[0, 0, 1, 2]) * 3 - 1, 27.0 / 8 - 2, atol=1e-6)  # b is nearer
+    heat, reg, mask = encode_targets([np.stack([b, a])], (6, 8), 8, reg_radius=1)
+    np.testing.assert_allclose(float(reg[0, 0, 1, 2]) * 3 - 1, 27.0 / 8 - 2, atol=1e-6), "order does not matter"
+    np.testing.assert_allclose(float(reg[0, 0, 1, 1]) * 3 - 1, 10.0 / 8 - 1, atol=1e-6), "a keeps its centre cell"
+
+
 def test_decode_sorted_and_floor():
     out = torch.full((1, 5, 6, 8), -8.0)
     out[0, 0, 1, 1] = 2.0  # score 0.88

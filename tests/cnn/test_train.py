@@ -78,3 +78,6 @@ def test_reuse_needs_the_same_recipe_data_and_input_size():
     assert not trained_alike({**meta, "input_hw": [336, 448]}, v, cfg), "a checkpoint of another input size"
     assert not trained_alike(meta, v, replace(cfg, epochs=cfg.epochs + 1))
     assert not trained_alike({**meta, "datasets": {}}, v, cfg)
+    older = {k: x for k, x in asdict(cfg).items() if k != "reg_radius"}
+    assert trained_alike({**meta, "train": {"config": older}}, v, cfg), "a setting added since reads as its default"
+    assert not trained_alike({**meta, "train": {"config": older}}, v, replace(cfg, reg_radius=1))
