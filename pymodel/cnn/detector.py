@@ -198,16 +198,16 @@ def load_detector(variant: str, path: str | os.PathLike | None = None,
     if ckpt["variant"] != variant:
         raise InputError(str(p), "variant", f"checkpoint holds {ckpt['variant']!r}, not {variant!r}")
     # A fully convolutional network loads at any input size, but it was trained for one scale.
-    trained_hw = ckpt.get("meta", {}).get("input_hw")
+    meta = ckpt.get("meta", {})
+    trained_hw = meta.get("input_hw")
     if trained_hw is not None and tuple(trained_hw) != VARIANTS[variant].input_hw:
         raise InputError(str(p), "meta.input_hw", f"trained at {trained_hw[0]} x {trained_hw[1]} (H x W), but "
                          f"{variant} runs at {VARIANTS[variant].input_hw[0]} x {VARIANTS[variant].input_hw[1]}")
-    meta = ckpt.get("meta", {})
-    # checkpoints from before the regression radius learnt the centre cell only
-    reg_radius = meta.get("train", {}).get("config", {}).get("reg_radius", 0)
-    if reg_radius not in (0, 1):
-        raise InputError(str(p), "meta.train.config.reg_radius", f"must be 0 or 1, got {reg_radius!r}")
-    model = build_model(variant, reg_radius)
+    # checkpoints from before the regression radius learnt the centre cell only (radius 0)
+    try:
+        model = build_model(variant, meta.get("train", {}).get("config", {}).get("reg_radius", 0))
+    except ValueError as exc:
+        raise InputError(str(p), "meta.train.config.reg_radius", str(exc)) from exc
     try:
         model.load_state_dict(ckpt["state_dict"])
     except RuntimeError as exc:

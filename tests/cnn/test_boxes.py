@@ -68,8 +68,8 @@ def test_radius_one_near_the_grid_edge_and_between_two_boxes():
     assert mask[0, 0, 1, 2] == 1
     np.testing.assert_allclose(float(reg[0, 0, 1, 2]) * 3 - 1, 27.0 / 8 - 2, atol=1e-6)  # b is nearer
     heat, reg, mask = encode_targets([np.stack([b, a])], (6, 8), 8, reg_radius=1)
-    np.testing.assert_allclose(float(reg[0, 0, 1, 2]) * 3 - 1, 27.0 / 8 - 2, atol=1e-6), "order does not matter"
-    np.testing.assert_allclose(float(reg[0, 0, 1, 1]) * 3 - 1, 10.0 / 8 - 1, atol=1e-6), "a keeps its centre cell"
+    np.testing.assert_allclose(float(reg[0, 0, 1, 2]) * 3 - 1, 27.0 / 8 - 2, atol=1e-6, err_msg="order does not matter")
+    np.testing.assert_allclose(float(reg[0, 0, 1, 1]) * 3 - 1, 10.0 / 8 - 1, atol=1e-6, err_msg="a keeps its centre cell")
 
 
 def test_decode_sorted_and_floor():

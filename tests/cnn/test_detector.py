@@ -122,3 +122,15 @@ def test_checkpoint_trained_at_another_input_size_is_refused(tmp_path, det):
         load_detector(VARIANT, p)
     save_weights(p, VARIANT, det.model, {"input_hw": [192, 256]})
     assert load_detector(VARIANT, p).input_hw == (192, 256)
+
+
+def test_checkpoint_carries_its_regression_radius(tmp_path, det):
+    """The radius a checkpoint was trained with is the one its boxes are decoded with."""
+    p = tmp_path / "w.pt"
+    save_weights(p, VARIANT, det.model, {"train": {"config": {"reg_radius": 1}}})
+    assert load_detector(VARIANT, p).model.reg_radius == 1
+    save_weights(p, VARIANT, det.model, {})
+    assert load_detector(VARIANT, p).model.reg_radius == 0, "a checkpoint from before the setting"
+    save_weights(p, VARIANT, det.model, {"train": {"config": {"reg_radius": 3}}})
+    with pytest.raises(InputError, match=r"meta.train.config.reg_radius.*must be 0 or 1, got 3"):
+        load_detector(VARIANT, p)

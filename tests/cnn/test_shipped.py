@@ -3,8 +3,6 @@ the simulator regenerates here at its fixed seed (full 640 x 480 frames through 
 
 from __future__ import annotations
 
-from dataclasses import asdict
-
 import numpy as np
 import pytest
 
@@ -18,8 +16,8 @@ from pymodel.cnn.pipeline import (
     FRAME_W,
     TRAIN_CONFIGS,
     shipped_metrics,
+    trained_alike,
 )
-from pymodel.cnn.train import TrainConfig
 
 
 @pytest.fixture(scope="module")
@@ -49,9 +47,7 @@ def test_shipped_weights_were_trained_with_the_current_recipe(variant):
     # `make train-cnn` trains TRAIN_CONFIGS on DATASETS: a recipe changed without retraining and
     # shipping would leave weights that the make target no longer reproduces. Settings added since a
     # checkpoint was trained default to the old behaviour, so a missing one reads as its default.
-    meta = load_detector(variant).meta
-    assert {**asdict(TrainConfig()), **meta["train"]["config"]} == asdict(TRAIN_CONFIGS[variant])
-    assert meta["datasets"] == {k: asdict(v) for k, v in DATASETS.items()}
+    assert trained_alike(load_detector(variant).meta, variant, TRAIN_CONFIGS[variant])
 
 
 @pytest.mark.parametrize("variant", list(VARIANTS))
