@@ -172,8 +172,6 @@ def track_step(g: TrackGains, s: TrackState, fix: Fix | None, t_s: float,
             return replace(s, fix=fix, area_px=fix.area_px if fix.area_px > 0 else s.area_px,
                            accepted=s.accepted + 1, **alive, **reset)
         s = replace(s, rejected=s.rejected + 1)
-        if fix.score is None:
-            return s
     elif not _strong(g, fix):  # an SNN position or a weak box never starts a track
         return replace(s, rejected=s.rejected + 1)
     if not _strong(g, fix):  # outside the gate and weak: no evidence for a switch either
