@@ -24,6 +24,7 @@ from typing import Any
 import numpy as np
 from tqdm import tqdm
 
+from pymodel.app import pass_turn
 from pymodel.app.baselines import CNN_ONLY_SCORE_THRESHOLD
 from pymodel.app.pursuit import PursuitGains, PursuitState, pursuit_command
 from pymodel.app.target_track import (
@@ -68,6 +69,9 @@ class ChaseSettings:
     cruise_speed_mps: float = PursuitGains.v_far_mps
     standoff_m: float = 0.0  # pursuit: hold this range, estimated from the CNN box area (0: the authors' speed law)
     target_track: bool = False  # pursuit: steer by the target track (target_track.py), not every fused position
+    # track pursuit: a tracked target nearer than this that leaves the view at its side has flown
+    # past; the predator turns after it (pass_turn.py; 0: off)
+    pass_range_m: float = 0.0
     progress: bool = True
 
 
@@ -209,6 +213,7 @@ def run_chase(scenario, seed: int, settings: ChaseSettings = ChaseSettings(), de
     detections: dict[int, Any] = {}
     frame_boxes: dict[int, list] = {}  # frame index -> its boxes above the cache threshold, best first
     picks = 0  # CNN results for which the target track picked a box other than the top one
+    pass_gains, passed = pass_turn.PassGains(range_m=settings.pass_range_m), pass_turn.PassState()
     pending: list[tuple[int, Any, int, Any]] = []  # (t_result, detection, frame time, top box) not yet in the stream
     busy_until = -1
     requests = dropped_requests = 0
@@ -257,14 +262,17 @@ def run_chase(scenario, seed: int, settings: ChaseSettings = ChaseSettings(), de
     n_steps = sim.n_steps
     bar = tqdm(total=n_steps, desc="chase", unit="step", disable=not settings.progress, leave=False)
     for step in range(n_steps):
+        passing = settings.target_track and pass_turn.turning(passed, track, (obs.t_us - t_origin) / 1e6)
         if settings.target_track and track.active and track.fix is not None:
             f = track.fix
             steer, steer_yaw, steer_area = (True, f.x, f.y), f.image_yaw_rad, track.area_px
+        elif passing:  # no position: the pursuit turns toward the side the near target left the view
+            steer, steer_yaw, steer_area = (False, 0.0, 0.0), yaw_cum[-1], 0.0
         else:  # no track (or the authors' pursuit): the last fused position steers
             steer, steer_yaw, steer_area = fused, fix_yaw, area
         turned = yaw_cum[-1] - steer_yaw if settings.turn_compensation else 0.0
         pstate, cmd = pursuit_command(gains, pstate, steer[0], steer[1], steer[2], steer_area,
-                                      cfg.width, cfg.height, cfg.f_px, turned, step_s)
+                                      cfg.width, cfg.height, cfg.f_px, turned, step_s, passing)
         log_cmd.append((cmd.v_forward_mps, cmd.yaw_rate_rps, cmd.climb_rate_mps))
         c0 = time.perf_counter()
         obs = sim.step(cmd)
@@ -288,7 +296,9 @@ def run_chase(scenario, seed: int, settings: ChaseSettings = ChaseSettings(), de
             parts.append(detection_record(t_res, det))
             last_cnn_frame_t, last_cnn = frame_t, det
             if settings.target_track and top_box is not None and top_box is not det:
-                track = track_other_box(track_gains, track, box_fix(top_box, frame_t), cfg.width, cfg.height, cfg.f_px)
+                other = box_fix(top_box, frame_t)
+                if pass_turn.admits(pass_gains, gains, passed, track, other, t_now / 1e6, cfg.f_px):
+                    track = track_other_box(track_gains, track, other, cfg.width, cfg.height, cfg.f_px)
         # the timer closes this step's epochs; a new depth map comes after it, so the marker never
         # closes an epoch (the host rewrites the depth memory between closes: docs/fixed_point.md)
         parts.append(R.tick_records([t_now]))
@@ -348,7 +358,14 @@ def run_chase(scenario, seed: int, settings: ChaseSettings = ChaseSettings(), de
                               float(last_cnn.score) if cnn_fix else None,
                               float(last_cnn.w * last_cnn.h) if cnn_fix else 0.0)
         if settings.target_track:
+            if not pass_turn.admits(pass_gains, gains, passed, track, new_fix, t_now / 1e6, cfg.f_px):
+                new_fix = None  # too far to be the prey that just flew past
             track = track_step(track_gains, track, new_fix, t_now / 1e6, cfg.width, cfg.height, cfg.f_px)
+            turns = passed.turns
+            passed, track = pass_turn.observe(pass_gains, gains, track_gains, passed, track, t_now / 1e6,
+                                              cfg.width, cfg.f_px)
+            if passed.turns > turns:  # the turn goes toward the side the target left the view
+                pstate = dataclasses.replace(pstate, last_side=passed.side)
         for c in reversed(cnn_calls):
             if c.t_result_us <= t_now:
                 if c.detection is not None:
@@ -372,7 +389,7 @@ def run_chase(scenario, seed: int, settings: ChaseSettings = ChaseSettings(), de
         "cnn_requests_dropped_busy": dropped_requests, "cnn_inferences": len(cnn_calls),
         "cnn_cpu_s": cnn_cpu_s, **wall, "emulator": dict(emu.stats) if hasattr(emu, "stats") else {},
         "track": {**{k: getattr(track, k) for k in ("acquisitions", "switches", "losses", "accepted", "rejected")},
-                  "cnn_picks": picks},
+                  "cnn_picks": picks, "pass_turns": passed.turns},
         "sim": dict(getattr(sim, "stats", {})),
     })
     return ChaseLog(

@@ -15,7 +15,9 @@ falls with the square of the range, range = f_px * sqrt(`prey_area_m2` / area), 
 `v_far_mps`. Without a valid position the predator searches: it turns in place at `search_yaw_rps`,
 in the direction where the target was last seen, once it has had no position for `search_after_s`
 (before that it hovers on its heading: at the start of a chase the target is ahead and the first
-confident CNN fix may take a few frames; spinning at once turns it out of view).
+confident CNN fix may take a few frames; spinning at once turns it out of view). After a near
+target flew past (`passing`, decided by pymodel/app/pass_turn.py) it turns at once, at
+`pass_yaw_rps`, toward the side the target left the view.
 
 The forward-speed set-point changes at most `speed_slew_mps2`: a multirotor pitches nose-down to
 accelerate (pymodel/sim/predator.py: pitch = atan((a + drag v) / g)), and a step from hover to 5 m/s
@@ -41,10 +43,12 @@ from pymodel.sim.predator import Command, ResponseModel
 # every fused position with the authors' speed law; "track" steers by the target track and holds a
 # standoff range. The CLIs default to "track": on the 7 DEV chases of seed 104 its mean fused hit
 # rate over the whole chase (an epoch with the prey out of view is a miss) was 0.775 against 0.566,
-# and the rule set before those runs asked for it to be higher (docs/closed_loop.md)
+# and the rule set before those runs asked for it to be higher (docs/closed_loop.md). Its pass turn
+# (pass_turn.py, 3 m) raised the mean whole-chase fused hit rate of the 24 near-fast, evasive and
+# forest DEV chases of seeds 180-187 from 0.858 to 0.913 (docs/closed_loop.md)
 PURSUITS: dict[str, dict[str, Any]] = {
     "authors": {},
-    "track": {"target_track": True, "standoff_m": 4.5, "speed_slew_mps2": 4.0},
+    "track": {"target_track": True, "standoff_m": 4.5, "speed_slew_mps2": 4.0, "pass_range_m": 3.0},
 }
 DEFAULT_PURSUIT = "track"
 
@@ -70,6 +74,14 @@ class PursuitGains:
     search_after_s: float = 0.0  # time without a position before searching (0: at once, the authors')
     speed_slew_mps2: float = 0.0  # largest change of the speed set-point per second (0: no limit)
     yaw_max_rps: float = 2.5
+    # the turn after a near target flew past (`passing` of pursuit_command, pass_turn.py): at once,
+    # toward the side it left the view, faster than the search (the prey is behind the predator)
+    pass_yaw_rps: float = 2.0
+
+
+def range_m(g: PursuitGains, area_px: float, f_px: float) -> float:
+    """Range to the target estimated from its CNN box area (the box falls with the square of it)."""
+    return f_px * math.sqrt(g.prey_area_m2 / area_px)
 
 
 @dataclass(frozen=True)
@@ -81,13 +93,17 @@ class PursuitState:
 
 def pursuit_command(
     g: PursuitGains, s: PursuitState, valid: bool, x: float, y: float, area_px: float,
-    width: int, height: int, f_px: float, turned_rad: float = 0.0, dt_s: float = 0.0,
+    width: int, height: int, f_px: float, turned_rad: float = 0.0, dt_s: float = 0.0, passing: bool = False,
 ) -> tuple[PursuitState, Command]:
     """`turned_rad`: predator yaw (+ left) since the image the position was measured in; `dt_s`: the
-    time this command lasts (it counts toward `search_after_s`)."""
+    time this command lasts (it counts toward `search_after_s`); `passing` (with no valid position):
+    a near target flew past (pass_turn.py), turn at once at `pass_yaw_rps`."""
     if not valid:
         lost = s.lost_s + dt_s
-        yaw = g.search_yaw_rps * s.last_side if lost >= g.search_after_s else 0.0
+        if passing:
+            yaw = g.pass_yaw_rps * s.last_side
+        else:
+            yaw = g.search_yaw_rps * s.last_side if lost >= g.search_after_s else 0.0
         v = _slew(g, s.v_cmd, 0.0, dt_s)
         return PursuitState(s.last_side, lost, v), Command(v_forward_mps=v, yaw_rate_rps=yaw, climb_rate_mps=0.0)
     # > 0: target right of centre; a left turn since the fix moved a world-fixed target to the right
@@ -95,8 +111,7 @@ def pursuit_command(
     elevation = math.atan2((height - 1) / 2 - y, f_px)  # > 0: target above centre
     yaw = max(-g.yaw_max_rps, min(g.yaw_max_rps, -g.k_yaw * bearing))  # + yaw rate turns left
     if area_px > 0 and g.standoff_m > 0:
-        range_m = f_px * math.sqrt(g.prey_area_m2 / area_px)
-        v = max(-g.v_back_mps, min(g.v_far_mps, g.k_range_per_s * (range_m - g.standoff_m)))
+        v = max(-g.v_back_mps, min(g.v_far_mps, g.k_range_per_s * (range_m(g, area_px, f_px) - g.standoff_m)))
     elif area_px > 0:
         frac = min(1.0, area_px / g.near_area_px)
         v = g.v_far_mps + (g.v_near_mps - g.v_far_mps) * frac

@@ -104,6 +104,7 @@ def main(args: argparse.Namespace) -> int:
 
 def run_and_report(scenario, name: str, args: argparse.Namespace, out: Path) -> int:
     from pymodel.app.closed_loop import DEFAULT_CNN_VARIANT, ChaseSettings, run_chase
+    from pymodel.app.pass_turn import PassGains
     from pymodel.app.presets import DEFAULT_PRESET, preset_overrides
     from pymodel.app.report import evaluate, plot_all, write_json_atomic, write_video
     from pymodel.app.rtl_check import check_against_rtl, fifo_drops
@@ -142,6 +143,7 @@ def run_and_report(scenario, name: str, args: argparse.Namespace, out: Path) -> 
         "pursuit": {"mode": pursuit, "standoff_m": settings.standoff_m,
                     "speed_slew_mps2": settings.speed_slew_mps2, "target_track": settings.target_track,
                     "track_gains": asdict(TrackGains()) if settings.target_track else None,
+                    "pass_gains": asdict(PassGains(range_m=settings.pass_range_m)) if settings.target_track else None,
                     "track": log.stats["track"] if settings.target_track else None},
         "snn_config": log.snn_cfg.to_dict(),
         **metrics,

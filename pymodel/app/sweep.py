@@ -62,13 +62,14 @@ def point_inputs(p: dict[str, Any]) -> str:
     fusion hold the closed loop derives from the CNN latency (`closed_loop.fusion_hold_for`), the
     version of the evaluation (`report.EVALUATION_VERSION`), the scenario's loaded fields (a changed
     file or simulator default, such as the camera mount) with `pymodel.sim.SIMULATOR_VERSION`, and
-    the pursuit's settings (with the target track's gains and rules version).
+    the pursuit's settings (with the target track's gains and rules version and the pass turn's
+    constants).
 
     A finished point whose recorded inputs differ (retrained weights, a changed preset, another
     scoring) is stale and runs again, so a resumed sweep never mixes results of two models.
     """
+    from pymodel.app import pass_turn, report, target_track
     from pymodel.app import pursuit as pursuit_module
-    from pymodel.app import report, target_track
     from pymodel.app.closed_loop import fusion_hold_for
     from pymodel.app.presets import preset_overrides
     from pymodel.cnn.detector import weights_digest, weights_path
@@ -89,6 +90,7 @@ def point_inputs(p: dict[str, Any]) -> str:
     if PURSUITS[pursuit].get("target_track"):
         inputs += f" track:{json.dumps(asdict(target_track.TrackGains()), sort_keys=True)}"
         inputs += f" track_rules:{target_track.RULES_VERSION}"
+        inputs += f" pass:{json.dumps(asdict(pass_turn.PassGains()), sort_keys=True)}"
     return inputs
 
 

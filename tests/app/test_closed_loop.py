@@ -189,3 +189,46 @@ def test_the_target_track_sends_the_fusion_its_box_not_a_higher_false_alarm(chas
     ep = tracked.result.epochs
     fused_xy = np.stack([ep["fused_x"], ep["fused_y"]], axis=1)[ep["fused_valid"].astype(bool)]
     assert fused_xy.size and not np.any(np.all(np.abs(fused_xy - 20) < 3, axis=1))
+
+
+class NearThenGone:
+    """A strong box of a target 2 m away at column `x` of a 320 x 240 frame in the first `frames`
+    frames, then none: a near target that leaves the view (or, centred, one that vanishes)."""
+
+    def __init__(self, detector, x: float, frames: int):
+        self.x, self.frames, self.calls = x, frames, 0
+        self.variant, self.min_score = detector.variant, detector.min_score
+
+    def detect(self, frame, min_score=None):
+        self.calls += 1
+        side = 0.15 ** 0.5 * (160 / np.tan(np.radians(40))) / 2.0  # the box of a prey 2 m away
+        return [Detection(self.x, 120.0, side, side, 0.9)] if self.calls <= self.frames else []
+
+    boxes_above = Detector.boxes_above
+
+
+def test_a_near_target_leaving_at_the_side_turns_the_track_pursuit_after_it(chase):
+    from pymodel.app.pass_turn import PassGains
+    from pymodel.app.pursuit import PURSUITS, PursuitGains
+    from pymodel.sim import load_scenario
+
+    _, detector = chase
+    # a 1 px^2 gate: no SNN position wins over the box inside the CNN's lock, so every new result
+    # reaches the track as a CNN fix (the scene's events lie about the fake box)
+    snn = tuple({**dict(SETTINGS.snn_overrides), "gate_px_sq": 1}.items())
+    settings = dataclasses.replace(SETTINGS, width=320, height=240, duration_s=0.6, snn_overrides=snn,
+                                   **PURSUITS["track"])
+    right = run_chase(load_scenario("default"), 0, settings, NearThenGone(detector, 290.0, 6))
+    assert right.stats["track"]["acquisitions"] == 1 and right.stats["track"]["pass_turns"] == 1
+    assert right.stats["track"]["losses"] == 1, "the pass drops the track"
+    yaw = right.commands[:, 1]
+    turning = np.flatnonzero(yaw == -PursuitGains().pass_yaw_rps)  # right, at once, at 2 rad/s
+    assert turning.size > 20 and np.all(np.diff(turning) == 1), "one turn, held"
+    t_turn = right.step_t_us[turning[0]] / 1e6
+    last_box = max(c.t_result_us for c in right.cnn_calls if c.detection is not None) / 1e6
+    assert 0 < t_turn - last_box <= PassGains().exit_s + 0.05, "it starts once the near exit is 0.2 s old"
+    centred = run_chase(load_scenario("default"), 0, settings, NearThenGone(detector, 160.0, 6))
+    assert centred.stats["track"]["pass_turns"] == 0, "a near target that vanishes in the middle did not pass"
+    authors = run_chase(load_scenario("default"), 0, dataclasses.replace(settings, pass_range_m=0.0),
+                        NearThenGone(detector, 290.0, 6))
+    assert authors.stats["track"]["pass_turns"] == 0 and not np.any(authors.commands[:, 1] == -2.0), "0: off"

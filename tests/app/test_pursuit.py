@@ -2,7 +2,7 @@ import math
 
 import pytest
 
-from pymodel.app.pursuit import PursuitGains, PursuitState, pursuit_command
+from pymodel.app.pursuit import PursuitGains, PursuitState, pursuit_command, range_m
 
 W, H, F = 640, 480, 320 / math.tan(math.radians(40))
 
@@ -28,6 +28,17 @@ def test_searches_toward_last_seen_side_without_a_position():
     _, search = pursuit_command(g, s, False, 0.0, 0.0, 0.0, W, H, F)
     assert search.v_forward_mps == 0.0
     assert search.yaw_rate_rps == -g.search_yaw_rps
+
+
+def test_a_pass_turns_at_once_and_faster_toward_the_last_seen_side():
+    g = PursuitGains(search_after_s=1.0)
+    s, _ = pursuit_command(g, PursuitState(), True, 40.0, 240.0, 0.0, W, H, F, dt_s=0.1)  # seen on the left
+    _, hover = pursuit_command(g, s, False, 0.0, 0.0, 0.0, W, H, F, dt_s=0.1)
+    assert hover.yaw_rate_rps == 0.0, "an ordinary loss hovers first (search_after_s)"
+    _, turn = pursuit_command(g, s, False, 0.0, 0.0, 0.0, W, H, F, dt_s=0.1, passing=True)
+    assert turn.yaw_rate_rps == g.pass_yaw_rps > g.search_yaw_rps
+    _, ignored = pursuit_command(g, s, True, 600.0, 240.0, 0.0, W, H, F, dt_s=0.1, passing=True)
+    assert ignored.yaw_rate_rps < 0, "a valid position steers, passing or not"
 
 
 def test_a_held_position_is_corrected_by_the_predators_own_turn():
@@ -82,5 +93,6 @@ def test_standoff_law_holds_the_range_estimated_from_the_box_area():
     assert speed(40.0) == pytest.approx(5.0)  # capped at v_far
     assert speed(4.2) == pytest.approx(-0.8)  # inside: back off
     assert speed(2.0) == pytest.approx(-1.0)  # at most v_back
+    assert range_m(g, 0.15 * (F / 3.0) ** 2, F) == pytest.approx(3.0)
     _, unknown = pursuit_command(g, PursuitState(), True, 319.5, 239.5, 0.0, W, H, F)
     assert unknown.v_forward_mps == g.v_unknown_mps  # no box area yet

@@ -34,7 +34,9 @@ def test_a_short_sim_writes_the_report_with_the_issue_keys_and_the_default_pursu
     pursuit = report["pursuit"]
     assert pursuit["mode"] == "track" and pursuit["track_gains"]["acquire_score"] == 0.4
     assert pursuit["track_gains"]["associate"] is True  # the track picks the fusion's CNN box
-    assert set(pursuit["track"]) == {"acquisitions", "switches", "losses", "accepted", "rejected", "cnn_picks"}
+    assert set(pursuit["track"]) == {"acquisitions", "switches", "losses", "accepted", "rejected", "cnn_picks",
+                                     "pass_turns"}
+    assert pursuit["pass_gains"]["range_m"] == 3.0  # the track pursuit turns after a target that flew past
     assert 0 <= pursuit["track"]["cnn_picks"] <= report["cnn_inferences"]
     assert (out / "trajectories.png").stat().st_size > 0 and not list(out.glob("*.tmp*"))
 
@@ -48,4 +50,5 @@ def test_the_authors_pursuit_reports_no_track_and_the_camera_mount_option_overri
     report = json.loads((out / "report.json").read_text())
     pursuit = report["pursuit"]  # it runs no target track
     assert pursuit["mode"] == "authors" and pursuit["track"] is None and pursuit["track_gains"] is None
+    assert pursuit["pass_gains"] is None
     assert report["camera_mount"] == "rigid"
