@@ -55,7 +55,7 @@ def test_no_turn_for_a_far_or_centred_target_or_with_the_rule_off():
     s, track = run(s, tracking(box(330.0, 1.1, range_m=2.5)), 1.5)
     assert s.near_exit is None and s.turns == 0, "back in the middle clears the exit"
     s, track = run(s, tracking(box(560.0, 1.0, score=0.15)), 1.5)
-    assert s.near_exit is None, "a box at or below evidence_score is no exit"
+    assert s.near_exit is None and s.turns == 0, "a box at or below evidence_score is no exit"
     off = observe(PassGains(), PG, TG, PassState(), tracking(box(560.0, 1.0)), 1.5, W, F)
     assert off == (PassState(), tracking(box(560.0, 1.0))), "range_m 0: off"
 
