@@ -272,7 +272,7 @@ def run_chase(scenario, seed: int, settings: ChaseSettings = ChaseSettings(), de
             steer, steer_yaw, steer_area = fused, fix_yaw, area
         turned = yaw_cum[-1] - steer_yaw if settings.turn_compensation else 0.0
         pstate, cmd = pursuit_command(gains, pstate, steer[0], steer[1], steer[2], steer_area,
-                                      cfg.width, cfg.height, cfg.f_px, turned, step_s, passing)
+                                      cfg.width, cfg.height, cfg.f_px, turned, step_s, passed.side if passing else 0.0)
         log_cmd.append((cmd.v_forward_mps, cmd.yaw_rate_rps, cmd.climb_rate_mps))
         c0 = time.perf_counter()
         obs = sim.step(cmd)
@@ -361,11 +361,8 @@ def run_chase(scenario, seed: int, settings: ChaseSettings = ChaseSettings(), de
             if not pass_turn.admits(pass_gains, gains, passed, track, new_fix, t_now / 1e6, cfg.f_px):
                 new_fix = None  # too far to be the prey that just flew past
             track = track_step(track_gains, track, new_fix, t_now / 1e6, cfg.width, cfg.height, cfg.f_px)
-            turns = passed.turns
             passed, track = pass_turn.observe(pass_gains, gains, track_gains, passed, track, t_now / 1e6,
                                               cfg.width, cfg.f_px)
-            if passed.turns > turns:  # the turn goes toward the side the target left the view
-                pstate = dataclasses.replace(pstate, last_side=passed.side)
         for c in reversed(cnn_calls):
             if c.t_result_us <= t_now:
                 if c.detection is not None:

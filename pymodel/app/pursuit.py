@@ -16,7 +16,7 @@ falls with the square of the range, range = f_px * sqrt(`prey_area_m2` / area), 
 in the direction where the target was last seen, once it has had no position for `search_after_s`
 (before that it hovers on its heading: at the start of a chase the target is ahead and the first
 confident CNN fix may take a few frames; spinning at once turns it out of view). After a near
-target flew past (`passing`, decided by pymodel/app/pass_turn.py) it turns at once, at
+target flew past (`pass_side`, decided by pymodel/app/pass_turn.py) it turns at once, at
 `pass_yaw_rps`, toward the side the target left the view.
 
 The forward-speed set-point changes at most `speed_slew_mps2`: a multirotor pitches nose-down to
@@ -74,7 +74,7 @@ class PursuitGains:
     search_after_s: float = 0.0  # time without a position before searching (0: at once, the authors')
     speed_slew_mps2: float = 0.0  # largest change of the speed set-point per second (0: no limit)
     yaw_max_rps: float = 2.5
-    # the turn after a near target flew past (`passing` of pursuit_command, pass_turn.py): at once,
+    # the turn after a near target flew past (`pass_side` of pursuit_command, pass_turn.py): at once,
     # toward the side it left the view, faster than the search (the prey is behind the predator)
     pass_yaw_rps: float = 2.0
 
@@ -93,19 +93,20 @@ class PursuitState:
 
 def pursuit_command(
     g: PursuitGains, s: PursuitState, valid: bool, x: float, y: float, area_px: float,
-    width: int, height: int, f_px: float, turned_rad: float = 0.0, dt_s: float = 0.0, passing: bool = False,
+    width: int, height: int, f_px: float, turned_rad: float = 0.0, dt_s: float = 0.0, pass_side: float = 0.0,
 ) -> tuple[PursuitState, Command]:
     """`turned_rad`: predator yaw (+ left) since the image the position was measured in; `dt_s`: the
-    time this command lasts (it counts toward `search_after_s`); `passing` (with no valid position):
-    a near target flew past (pass_turn.py), turn at once at `pass_yaw_rps`."""
+    time this command lasts (it counts toward `search_after_s`); `pass_side` (with no valid position; 0: none):
+    a near target flew past on that side (+1 left, -1 right; pass_turn.py), turn at once toward
+    it at `pass_yaw_rps`."""
     if not valid:
-        lost = s.lost_s + dt_s
-        if passing:
-            yaw = g.pass_yaw_rps * s.last_side
+        lost, side = s.lost_s + dt_s, pass_side or s.last_side
+        if pass_side:
+            yaw = g.pass_yaw_rps * side
         else:
-            yaw = g.search_yaw_rps * s.last_side if lost >= g.search_after_s else 0.0
+            yaw = g.search_yaw_rps * side if lost >= g.search_after_s else 0.0
         v = _slew(g, s.v_cmd, 0.0, dt_s)
-        return PursuitState(s.last_side, lost, v), Command(v_forward_mps=v, yaw_rate_rps=yaw, climb_rate_mps=0.0)
+        return PursuitState(side, lost, v), Command(v_forward_mps=v, yaw_rate_rps=yaw, climb_rate_mps=0.0)
     # > 0: target right of centre; a left turn since the fix moved a world-fixed target to the right
     bearing = math.atan2(x - (width - 1) / 2, f_px) + turned_rad
     elevation = math.atan2((height - 1) / 2 - y, f_px)  # > 0: target above centre

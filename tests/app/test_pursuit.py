@@ -30,14 +30,16 @@ def test_searches_toward_last_seen_side_without_a_position():
     assert search.yaw_rate_rps == -g.search_yaw_rps
 
 
-def test_a_pass_turns_at_once_and_faster_toward_the_last_seen_side():
+def test_a_pass_turns_at_once_and_faster_toward_the_side_of_the_pass():
     g = PursuitGains(search_after_s=1.0)
     s, _ = pursuit_command(g, PursuitState(), True, 40.0, 240.0, 0.0, W, H, F, dt_s=0.1)  # seen on the left
     _, hover = pursuit_command(g, s, False, 0.0, 0.0, 0.0, W, H, F, dt_s=0.1)
     assert hover.yaw_rate_rps == 0.0, "an ordinary loss hovers first (search_after_s)"
-    _, turn = pursuit_command(g, s, False, 0.0, 0.0, 0.0, W, H, F, dt_s=0.1, passing=True)
+    _, turn = pursuit_command(g, s, False, 0.0, 0.0, 0.0, W, H, F, dt_s=0.1, pass_side=1.0)
     assert turn.yaw_rate_rps == g.pass_yaw_rps > g.search_yaw_rps
-    _, ignored = pursuit_command(g, s, True, 600.0, 240.0, 0.0, W, H, F, dt_s=0.1, passing=True)
+    after, right = pursuit_command(g, s, False, 0.0, 0.0, 0.0, W, H, F, dt_s=0.1, pass_side=-1.0)
+    assert right.yaw_rate_rps == -g.pass_yaw_rps and after.last_side == -1.0, "the pass's side, remembered"
+    _, ignored = pursuit_command(g, s, True, 600.0, 240.0, 0.0, W, H, F, dt_s=0.1, pass_side=1.0)
     assert ignored.yaw_rate_rps < 0, "a valid position steers, passing or not"
 
 
