@@ -7,8 +7,8 @@ is at ``((i + offset(ox)) * s, (j + offset(oy)) * s)`` for cell column i, row j 
 centre is the positive, its neighbours are down-weighted negatives (a Gaussian whose radius follows
 the box size), which tolerates the one-cell ambiguity of small boxes.
 
-The regression radius r says which cells learn the box: r = 0 (the shipped weights until
-2026-12-24) the centre cell only, as CenterNet does, so the offset stays inside its cell; r = 1
+The regression radius r says which cells learn the box: r = 0 (all shipped weights) the centre
+cell only, as CenterNet does, so the offset stays inside its cell; r = 1
 the 3 x 3 cells around it, each with an offset that reaches the centre from there (-1 to 2 cells),
 as FCOS and YOLOv5 train several cells per box. When the score peaks on a neighbour of the centre
 cell, which happens for drones cut by the frame edge, r = 0 decodes that neighbour's untrained box.
