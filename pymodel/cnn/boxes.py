@@ -8,11 +8,11 @@ centre is the positive, its neighbours are down-weighted negatives (a Gaussian w
 the box size), which tolerates the one-cell ambiguity of small boxes.
 
 The regression radius r says which cells learn the box: r = 0 (all shipped weights) the centre
-cell only, as CenterNet does, so the offset stays inside its cell; r = 1
-the 3 x 3 cells around it, each with an offset that reaches the centre from there (-1 to 2 cells),
-as FCOS and YOLOv5 train several cells per box. When the score peaks on a neighbour of the centre
-cell, which happens for drones cut by the frame edge, r = 0 decodes that neighbour's untrained box.
-A checkpoint records its r (``TrainConfig.reg_radius``); decoding must use the same.
+cell only, as CenterNet does, so the offset stays inside its cell; r = 1 the 3 x 3 cells around
+it, each with an offset that reaches the centre from there (-1 to 2 cells), as FCOS and YOLOv5
+train several cells per box. When the score peaks on a neighbour of the centre cell, which
+happens for drones cut by the frame edge, r = 0 decodes that neighbour's untrained box. A
+checkpoint records its r (``TrainConfig.reg_radius``); decoding must use the same.
 
 Boxes here are ``(cx, cy, w, h)`` in pixels of the network input unless a function says otherwise.
 """
