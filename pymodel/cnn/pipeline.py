@@ -45,10 +45,12 @@ FRAME_W, FRAME_H = 640, 480
 # for the crop always) and the GIoU term; the two larger ones also hard negatives: see train.py.
 # googlenet_yolo keeps drones cut by the crop edge (keep_cut_boxes); resnet_retina does not: its
 # 100-epoch run with it was not better (docs/cnn.md, Results), so its shipped recipe stands.
+# googlenet_yolo, the fusion's detector, centres 80 % of its background crops on mined false alarms
+# (HN8): fewer strong false alarms for the closed loop's track, chosen by closed-loop A/B runs.
 _RECIPE = {"whole_box": True, "scale_p": 0.3, "scale_min": 0.5, "giou_weight": 1.0}
 TRAIN_CONFIGS: dict[str, TrainConfig] = {
     "squeezenet_yolo": TrainConfig(epochs=60, **_RECIPE),
-    "googlenet_yolo": TrainConfig(epochs=60, hard_negative_p=0.5, keep_cut_boxes=True, **_RECIPE),
+    "googlenet_yolo": TrainConfig(epochs=60, hard_negative_p=0.8, keep_cut_boxes=True, **_RECIPE),
     "resnet_retina": TrainConfig(epochs=80, hard_negative_p=0.5, **_RECIPE),
 }
 CHECK_AP50_TOLERANCE = 0.03  # the test's tolerance on the check-set AP50 (rendering may differ slightly)

@@ -173,7 +173,12 @@ def test_the_target_track_sends_the_fusion_its_box_not_a_higher_false_alarm(chas
     # the authors' pursuit has no track: every CNN record is the detector's top box
     assert log.stats["track"]["cnn_picks"] == 0 and np.array_equal(top_box_records(log), log.records)
     fake = WithFalseAlarm(detector, after=4)
-    settings = dataclasses.replace(SETTINGS, width=320, height=240, duration_s=0.5, **PURSUITS["track"])
+    # the preset's 30 px fusion gate is set for 640 x 480; at 320 x 240 it spans twice the angle, and
+    # an SNN position 29 px off the prey passed it and, as a fix in the track's gate, walked the
+    # track off the prey (HN8 weights, 2026-12-24). Scaled to this frame, the gate is 15 px.
+    scaled = tuple(sorted({**dict(SETTINGS.snn_overrides), "gate_px_sq": 15 ** 2}.items()))
+    settings = dataclasses.replace(SETTINGS, width=320, height=240, duration_s=0.5, snn_overrides=scaled,
+                                   **PURSUITS["track"])
     tracked = run_chase(load_scenario("default"), 0, settings, fake)
     assert fake.frames > 8 and tracked.stats["track"]["acquisitions"] == 1
     assert tracked.stats["track"]["switches"] == 0 and tracked.stats["track"]["cnn_picks"] > 0
