@@ -64,8 +64,8 @@ class ChaseSettings:
     # pursuit: speed set-point slew, m/s^2 (0: none). Every step of the set-point pitches the airframe
     # (and a rigidly mounted camera); off with the authors' speed law (docs/closed_loop.md), 4 with the standoff
     speed_slew_mps2: float = 0.0
-    # pursuit: the fastest forward speed, toward a far target (docs/closed_loop.md: 9 m/s kept the
-    # near-fast prey, which flies 6-8 m/s, but pitched the far prey out of the view)
+    # pursuit: the fastest forward speed, toward a far target (docs/decisions/closed_loop.md: 9 m/s
+    # kept the near-fast prey, which flies 6-8 m/s, but pitched the far prey out of the view)
     cruise_speed_mps: float = PursuitGains.v_far_mps
     standoff_m: float = 0.0  # pursuit: hold this range, estimated from the CNN box area (0: the authors' speed law)
     target_track: bool = False  # pursuit: steer by the target track (target_track.py), not every fused position

@@ -1,7 +1,7 @@
 """Pass turn of the track pursuit: a near target that leaves the view at its side has flown past.
 
 The standoff law backs off from a near prey at 2 m/s at most, and a prey that flies at the predator
-passes it (near-fast, evasive, forest: docs/closed_loop.md). Passing at 1-2 m, its bearing turns
+passes it (near-fast, evasive, forest: docs/decisions/closed_loop.md). Passing at 1-2 m, its bearing turns
 faster than the 2.5 rad/s yaw limit; it leaves the view at the side and flies on behind the
 predator. The track does not see that: it keeps the box cut off at the image edge (whose small
 area reads as a far target) and then weak boxes in its growing gate, and walks or switches onto a

@@ -4,11 +4,11 @@ The fusion reports a position in nearly every epoch: the CNN's top box above the
 score, or an SNN position. At that threshold most frames without the prey still give a box
 (docs/cnn.md), so a pursuit that follows every fused position chases false alarms once the prey
 has left the view, and never searches for it (the hall, urban and evasive chases of
-docs/closed_loop.md ran off that way). The track keeps the target's bearing instead:
+docs/decisions/closed_loop.md ran off that way). The track keeps the target's bearing instead:
 
 - a track starts only on a chain of `acquire_frames` CNN fixes of distinct frames, each within
   `coast_s` and the gate of the one before (the prey is where it was a frame ago; the false alarms
-  of an empty view jump about the frame: docs/closed_loop.md), and each scored above
+  of an empty view jump about the frame: docs/decisions/closed_loop.md), and each scored above
   `acquire_score` (a static false alarm passes the chain test; a weak box is more often one than
   the prey);
 - while it runs, a fresh fused position (CNN or SNN) is accepted only inside the gate around the
@@ -18,7 +18,7 @@ docs/closed_loop.md ran off that way). The track keeps the target's bearing inst
   the chain). With the box pick below the fusion gets the tracked object's box whenever one lies
   in the gate, so the frame's top box, when the fusion got another, links the chain too
   (`track_other_box`). In far-115 a track acquired on a false alarm lived the whole chase on weak
-  boxes in its gate while the prey was the strong top box elsewhere (docs/closed_loop.md);
+  boxes in its gate while the prey was the strong top box elsewhere (docs/decisions/closed_loop.md);
 - boxes at or below `evidence_score` and SNN positions inside the gate steer the track but are no
   evidence that it is still on its object: when the newest image of an accepted box scored above
   `evidence_score` is older than `coast_s` the track is lost (the closed loop then steers by the
@@ -27,7 +27,7 @@ docs/closed_loop.md ran off that way). The track keeps the target's bearing inst
   nearest-neighbour association): of the frame's boxes inside the gate, the one nearest to the
   last accepted fix, not the detector's top box. In the near-fast chase of seed 0 the top box lay
   on a persistent false alarm for up to a second at a time while the prey's box ranked below it
-  (docs/closed_loop.md); the fusion, which takes one box, then moved to the false alarm, and so
+  (docs/decisions/closed_loop.md); the fusion, which takes one box, then moved to the false alarm, and so
   did the track after `acquire_frames` frames. Nearest, not best-scored: in near-fast-120 and -140
   a background false alarm 60-118 px from the far prey lay inside the gate, often better scored,
   and the track walked onto it. But a strong box (above `acquire_score`) in the gate goes before
@@ -71,7 +71,7 @@ class TrackGains:
     associate: bool = True  # pick the fusion's CNN box inside the gate (`pick_box`); False: the top box
     # a box above this inside a running track's gate may be picked although the fusion's own
     # threshold (0.15) rejects it elsewhere: the far prey often scores below 0.15 while a false alarm
-    # elsewhere outranks it (near-fast-158, docs/closed_loop.md), as ByteTrack associates low-score
+    # elsewhere outranks it (near-fast-158, docs/decisions/closed_loop.md), as ByteTrack associates low-score
     # detections with existing tracks
     gate_score: float = 0.05
     # a box inside the gate scored above this keeps the track alive (acquisition and switches still

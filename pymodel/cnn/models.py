@@ -180,7 +180,8 @@ VARIANTS: dict[str, VariantSpec] = {
     for v in (
         VariantSpec("squeezenet_yolo", "SqueezeNet fire modules + single-shot YOLO-style grid head",
                     SqueezeNetYolo, (192, 256)),
-        # the fusion's detector: full frame since 2026-12-21, for the 6-40 px drones (docs/cnn.md, G640)
+        # the fusion's detector: full frame since 2026-12-21, for the 6-40 px drones
+        # (docs/decisions/cnn.md, G640)
         VariantSpec("googlenet_yolo", "GoogLeNet inception modules + single-shot YOLO-style grid head",
                     GoogLeNetYolo, (480, 640)),
         VariantSpec("resnet_retina", "ResNet basic blocks + RetinaNet-style heavy head (two towers)",

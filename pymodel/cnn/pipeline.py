@@ -44,7 +44,8 @@ FRAME_W, FRAME_H = 640, 480
 # whole-box object crops, scale jitter (30 % of crops downscaled by up to 2x, and boxes too large
 # for the crop always) and the GIoU term; the two larger ones also hard negatives: see train.py.
 # googlenet_yolo keeps drones cut by the crop edge (keep_cut_boxes); resnet_retina does not: its
-# 100-epoch run with it was not better (docs/cnn.md, Results), so its shipped recipe stands.
+# 100-epoch run with it was not better (docs/decisions/cnn.md, cut drones kept), so its shipped
+# recipe stands.
 # googlenet_yolo, the fusion's detector, centres 80 % of its background crops on mined false alarms
 # (HN8): fewer strong false alarms for the closed loop's track, chosen by closed-loop A/B runs.
 _RECIPE = {"whole_box": True, "scale_p": 0.3, "scale_min": 0.5, "giou_weight": 1.0}

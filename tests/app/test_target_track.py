@@ -165,7 +165,7 @@ def test_the_track_picks_the_nearest_box_inside_its_gate():
 
 
 def test_a_strong_box_in_the_gate_outranks_a_nearer_weak_one():
-    # near-fast-1 (docs/closed_loop.md): weak boxes beside the prey walked the track's last fix off
+    # near-fast-1 (docs/decisions/closed_loop.md): weak boxes beside the prey walked the track's last fix off
     # it while the prey's strong box stayed in the gate; the nearest-box pick kept the weak ones
     s = acquired(x=CX)
     weak, prey = cnn(CX - 5, 0.133, score=0.12), cnn(CX + 40, 0.133, score=0.73)
@@ -196,7 +196,7 @@ def other(s, fix):
 
 def test_a_strong_top_box_the_fusion_did_not_get_still_links_a_switch_chain():
     # the track sits on a false alarm that keeps a weak box in its gate, so the pick sends that box
-    # while the prey, elsewhere, is the strong top box (far-115, docs/closed_loop.md)
+    # while the prey, elsewhere, is the strong top box (far-115, docs/decisions/closed_loop.md)
     s = acquired(x=CX, t=0.1)
     prey = CX + 200
     s = other(s, cnn(prey, 0.133))
