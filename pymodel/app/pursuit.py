@@ -43,9 +43,9 @@ from pymodel.sim.predator import Command, ResponseModel
 # every fused position with the authors' speed law; "track" steers by the target track and holds a
 # standoff range. The CLIs default to "track": on the 7 DEV chases of seed 104 its mean fused hit
 # rate over the whole chase (an epoch with the prey out of view is a miss) was 0.775 against 0.566,
-# and the rule set before those runs asked for it to be higher (docs/decisions/closed_loop.md). Its pass turn
-# (pass_turn.py, 3 m) raised the mean whole-chase fused hit rate of the 24 near-fast, evasive and
-# forest DEV chases of seeds 180-187 from 0.858 to 0.913 (docs/decisions/closed_loop.md)
+# and the rule set before those runs asked for it to be higher (docs/decisions/closed_loop.md). Its
+# pass turn (pass_turn.py, 3 m) raised the mean whole-chase fused hit rate of the 24 near-fast,
+# evasive and forest DEV chases of seeds 180-187 from 0.858 to 0.913 (docs/decisions/closed_loop.md)
 PURSUITS: dict[str, dict[str, Any]] = {
     "authors": {},
     "track": {"target_track": True, "standoff_m": 4.5, "speed_slew_mps2": 4.0, "pass_range_m": 3.0},
@@ -68,7 +68,8 @@ class PursuitGains:
     k_range_per_s: float = 1.5  # standoff law: m/s of forward speed per m of range beyond the standoff
     # standoff law: largest backing-off speed, the airframe's backward limit (2 m/s). 1 m/s let the
     # circling hall prey close to under a metre and leave the view; 2 m/s kept it in view on all
-    # six DEV hall chases of seeds 122-127 (whole-chase fused 0.923 -> 0.997: docs/decisions/closed_loop.md)
+    # six DEV hall chases of seeds 122-127 (whole-chase fused 0.923 -> 0.997:
+    # docs/decisions/closed_loop.md)
     v_back_mps: float = -ResponseModel.v_min_mps
     search_yaw_rps: float = 0.6
     search_after_s: float = 0.0  # time without a position before searching (0: at once, the authors')
