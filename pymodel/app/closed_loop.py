@@ -100,6 +100,8 @@ class ChaseLog:
     predator_pos: np.ndarray  # (n_steps, 3)
     prey_pos: np.ndarray
     commands: np.ndarray  # (n_steps, 3) v, yaw rate, climb
+    # (n_steps + 1, 2) the target track's last accepted fix after each step, like step_t_us (NaN: no track)
+    track_xy: np.ndarray
     frames: list[tuple[int, np.ndarray]]  # 30 Hz frame camera: (exposure end t_us, RGB)
     video: list[tuple[int, np.ndarray]]  # subsampled event-camera RGB, half size
     cnn_calls: list[CnnCall]
@@ -254,6 +256,7 @@ def run_chase(scenario, seed: int, settings: ChaseSettings = ChaseSettings(), de
             frame_times.append(frames[-1][0])
 
     remember(obs)
+    log_track = [(np.nan, np.nan)]
     if obs.depth_m is not None:  # the depth camera's first map, before any event
         last_depth_t = obs.depth_t_us
         depth_maps[0] = depth_to_code(obs.depth_m, cfg)
@@ -363,6 +366,7 @@ def run_chase(scenario, seed: int, settings: ChaseSettings = ChaseSettings(), de
             track = track_step(track_gains, track, new_fix, t_now / 1e6, cfg.width, cfg.height, cfg.f_px)
             passed, track = pass_turn.observe(pass_gains, gains, track_gains, passed, track, t_now / 1e6,
                                               cfg.width, cfg.f_px)
+        log_track.append((track.fix.x, track.fix.y) if track.active and track.fix is not None else (np.nan, np.nan))
         for c in reversed(cnn_calls):
             if c.t_result_us <= t_now:
                 if c.detection is not None:
@@ -395,6 +399,7 @@ def run_chase(scenario, seed: int, settings: ChaseSettings = ChaseSettings(), de
         truth_in_view=np.asarray(log_view, bool), truth_occluded=np.asarray(log_occ, bool), truth_box=log_box,
         prey_distance_m=np.asarray(log_dist),
         predator_pos=np.asarray(log_pred), prey_pos=np.asarray(log_prey),
-        commands=np.asarray(log_cmd, np.float64).reshape(-1, 3), frames=frames, video=video,
+        commands=np.asarray(log_cmd, np.float64).reshape(-1, 3), track_xy=np.asarray(log_track, np.float64),
+        frames=frames, video=video,
         cnn_calls=cnn_calls, detections=detections, stats=stats,
     )

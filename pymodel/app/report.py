@@ -10,18 +10,21 @@ import numpy as np
 
 from pymodel.app import baselines
 from pymodel.app.closed_loop import top_box_records
-from pymodel.app.metrics import Track, summarize
+from pymodel.app.metrics import Track, held, summarize
 from pymodel.atomic import atomic_output, write_text
 
 METHODS = ("snn", "cnn", "fused", "vibe", "authors")
 # bump when evaluate() scores the same chase differently, so a resumed sweep reruns its points
 # (2: a MOG2 result is held from its frame's time, not after its measured CPU time)
 EVALUATION_VERSION = 2
-COLORS = {"snn": "tab:orange", "cnn": "tab:blue", "fused": "tab:green", "vibe": "tab:gray", "authors": "tab:purple"}
+COLORS = {"snn": "tab:orange", "cnn": "tab:blue", "fused": "tab:green", "vibe": "tab:gray", "authors": "tab:purple",
+          "track": "tab:red"}
 
 
 def evaluate(log, detector) -> tuple[dict[str, Any], dict[str, Track]]:
-    """Per-method tracks at every epoch end and their summary figures."""
+    """Per-method tracks at every epoch end and their summary figures. With the track pursuit,
+    "track" is the target track's last accepted fix (what steers the predator), scored as a method:
+    its valid rate is the share of in-view epochs with a track held."""
     epochs = log.result.epochs
     truth_xy, in_view = log.epoch_truth()
     t_end = epochs["t_end"].astype(np.int64)
@@ -36,6 +39,9 @@ def evaluate(log, detector) -> tuple[dict[str, Any], dict[str, Track]]:
     compat = baselines.authors_compat(top_box_records(log), log.depth_maps, auth)
     tracks["authors"] = baselines.fused(compat[: len(epochs)]) if len(compat) >= len(epochs) else Track(
         np.zeros(len(epochs), bool), np.zeros(len(epochs)), np.zeros(len(epochs)))
+    if log.settings.target_track:
+        fx, fy = log.track_xy.T
+        tracks["track"] = held(log.step_t_us, np.isfinite(fx), fx, fy, t_end)
     summary = {name: summarize(tr, truth_xy, in_view) for name, tr in tracks.items()}
     duration_s = (int(log.step_t_us[-1]) - int(log.step_t_us[0])) * 1e-6 if log.step_t_us.size > 1 else 0.0
     metrics: dict[str, Any] = {
@@ -48,7 +54,7 @@ def evaluate(log, detector) -> tuple[dict[str, Any], dict[str, Track]]:
         "median_err_px": summary["fused"]["median_err_px"],
         "vibe_cpu_ms_per_frame": vibe_ms,
     }
-    for name in METHODS:
+    for name in summary:
         metrics[f"{name}_hit_rate"] = summary[name]["hit_rate"]
         metrics[f"{name}_chase_hit_rate"] = summary[name]["chase_hit_rate"]
         metrics[f"{name}_valid_rate"] = summary[name]["valid_rate"]
@@ -100,17 +106,19 @@ def plot_all(out: Path, log, tracks: dict[str, Track], metrics: dict[str, Any]) 
     truth_xy, in_view = log.epoch_truth()
     t = log.result.epochs["t_end"] * 1e-6
     fig, ax = plt.subplots(figsize=(9, 4))
-    for name in ("snn", "cnn", "fused"):
-        tr = tracks[name]
+    for name in ("snn", "cnn", "fused", "track"):
+        tr = tracks.get(name)
+        if tr is None:
+            continue
         err = np.where(tr.valid, np.hypot(tr.x - truth_xy[:, 0], tr.y - truth_xy[:, 1]), np.nan)
-        ax.plot(t, err, lw=0.8, label=name, color=COLORS[name])
+        ax.plot(t, err, lw=0.8, label=name, color=COLORS[name], ls="--" if name == "track" else "-")
     ax.axhline(50 * np.sqrt(2), color="k", ls=":", lw=0.8, label="hit window corner")
     ax.fill_between(t, 0, 1, where=~in_view, transform=ax.get_xaxis_transform(), color="k", alpha=0.08,
                     label="prey out of view")
     ax.set_yscale("log")
     ax.set_xlabel("time (s)")
     ax.set_ylabel("error (px)")
-    ax.legend(ncol=5, fontsize=8)
+    ax.legend(ncol=6, fontsize=8)
     ax.set_title("Per-epoch localisation error (missing = no valid output)")
     _savefig(fig, out / "errors.png")
     plt.close(fig)

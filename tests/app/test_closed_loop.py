@@ -27,6 +27,19 @@ def chase():
     return run_chase(load_scenario("default"), 0, SETTINGS, detector), detector
 
 
+@pytest.fixture(scope="module")
+def tracked(chase):
+    """The same chase with the track pursuit, at 320 x 240: at 160 x 120 the 8 m prey is about 4 px
+    wide, and googlenet_yolo (trained at 640 x 480) scores it below the track's 0.4 acquisition score
+    in most frames."""
+    from pymodel.app.pursuit import PURSUITS
+    from pymodel.sim import load_scenario
+
+    _, detector = chase
+    return run_chase(load_scenario("default"), 0,
+                     dataclasses.replace(SETTINGS, width=320, height=240, **PURSUITS["track"]), detector)
+
+
 def test_stream_is_complete_and_ordered(chase):
     log, _ = chase
     rec = log.records
@@ -131,21 +144,31 @@ def test_cruise_speed_caps_the_pursuit_speed(chase):
     assert slow.commands[:, 0].max() <= 2.0 + 1e-9
 
 
-def test_the_track_pursuit_steers_by_the_target_track_and_slews_its_speed(chase):
-    from pymodel.app.pursuit import PURSUITS
-    from pymodel.sim import load_scenario
-
-    log, detector = chase
+def test_the_track_pursuit_steers_by_the_target_track_and_slews_its_speed(chase, tracked):
+    log, _ = chase
     assert log.stats["track"]["acquisitions"] == 0  # ChaseSettings' defaults: the authors' pursuit, no track
-    # 320 x 240: at 160 x 120 the 8 m prey is about 4 px wide, and googlenet_yolo (trained at 640 x 480)
-    # scores it below the track's 0.4 acquisition score in most frames
-    tracked = run_chase(load_scenario("default"), 0,
-                        dataclasses.replace(SETTINGS, width=320, height=240, **PURSUITS["track"]), detector)
     assert tracked.stats["track"]["acquisitions"] >= 1 and tracked.stats["track"]["accepted"] > 0
     # the authors' law steps to ~5 m/s toward the small far box at once; the track pursuit's set-point
     # moves at most 4 m/s^2 x 5 ms per 200 Hz step
     assert log.commands[:, 0].max() > 4.0
     assert tracked.commands[:, 0].max() > 0 and np.abs(np.diff(tracked.commands[:, 0])).max() <= 4.0 / 200 + 1e-9
+
+
+def test_the_report_scores_the_target_track_as_a_method(chase, tracked):
+    log, detector = chase
+    assert log.track_xy.shape == (len(log.step_t_us), 2) and np.isnan(log.track_xy).all()  # no track
+    assert "track_hit_rate" not in evaluate(log, detector)[0]
+    metrics, tracks = evaluate(tracked, detector)
+    held = np.isfinite(tracked.track_xy[:, 0])
+    assert held.any() and not held[0]  # no track before the first step
+    t_end = tracked.result.epochs["t_end"]
+    last_step = np.searchsorted(tracked.step_t_us, t_end, side="right") - 1
+    tr = tracks["track"]
+    np.testing.assert_array_equal(tr.valid, held[last_step])  # each epoch end sees the track of its step
+    np.testing.assert_array_equal(tr.x[tr.valid], tracked.track_xy[last_step[tr.valid], 0])
+    _, in_view = tracked.epoch_truth()
+    assert metrics["track_valid_rate"] == pytest.approx(tr.valid[in_view].mean())
+    assert 0.0 < metrics["track_hit_rate"] <= metrics["track_valid_rate"]
 
 
 class WithFalseAlarm:
