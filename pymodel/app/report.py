@@ -191,6 +191,8 @@ def write_video(path: Path, log, tracks: dict[str, Track], fps: int = 25) -> Pat
     t_end = ep["t_end"].astype(np.int64)
     truth_xy, _ = log.epoch_truth()
     bgr = {"snn": (255, 140, 0), "cnn": (30, 120, 255), "fused": (40, 200, 40)}
+    if "track" in tracks:
+        bgr["track"] = (220, 30, 30)
     with atomic_output(path) as tmp:
         _write_frames(tmp, log, tracks, t_end, truth_xy, bgr, fps)
     return path
@@ -210,9 +212,14 @@ def _write_frames(tmp: Path, log, tracks, t_end, truth_xy, bgr, fps: int) -> Non
                 for name, color in bgr.items():
                     tr = tracks[name]
                     if tr.valid[e]:
-                        cv2.circle(frame, (int(tr.x[e] / 2), int(tr.y[e] / 2)), 7, color, 2)
+                        # the track's fix is mostly the fused position: a smaller ring inside it
+                        cv2.circle(frame, (int(tr.x[e] / 2), int(tr.y[e] / 2)), 4 if name == "track" else 7,
+                                   color, 2)
             cv2.putText(frame, f"t={t / 1e6:5.2f}s  snn(orange) cnn(blue) fused(green) truth(cyan)", (4, 12),
                         cv2.FONT_HERSHEY_SIMPLEX, 0.33, (255, 255, 255), 1, cv2.LINE_AA)
+            if "track" in bgr:  # a second line: the first fills a 320 px wide frame
+                cv2.putText(frame, "track(red)", (4, 24), cv2.FONT_HERSHEY_SIMPLEX, 0.33, (255, 255, 255), 1,
+                            cv2.LINE_AA)
             writer.append_data(frame)
     finally:
         writer.close()

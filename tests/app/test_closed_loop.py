@@ -260,3 +260,25 @@ def test_a_near_target_leaving_at_the_side_turns_the_track_pursuit_after_it(chas
     authors = run_chase(load_scenario("default"), 0, dataclasses.replace(settings, pass_range_m=0.0),
                         NearThenGone(detector, 290.0, 6))
     assert authors.stats["track"]["pass_turns"] == 0 and not np.any(authors.commands[:, 1] == -2.0), "0: off"
+
+
+def test_the_video_draws_every_output_and_the_track(chase, tracked, tmp_path):
+    import cv2
+
+    from pymodel.app.report import write_video
+
+    _, detector = chase
+    _, tracks = evaluate(tracked, detector)
+    path = write_video(tmp_path / "chase.mp4", tracked, tracks)
+    cap, frames = cv2.VideoCapture(str(path)), []
+    while (got := cap.read())[0]:
+        frames.append(got[1][..., ::-1])  # BGR -> RGB
+    assert len(frames) == len(tracked.video) > 0
+    assert frames[0].shape[:2] == tracked.video[0][1].shape[:2]
+    # the track's red ring lies at its fix on a frame where the track is held (H.264 blurs the colour)
+    t_end = tracked.result.epochs["t_end"]
+    shown = [(i, int(np.searchsorted(t_end, t, side="right") - 1)) for i, (t, _) in enumerate(tracked.video)]
+    i, e = next((i, e) for i, e in shown if e >= 0 and tracks["track"].valid[e])
+    x, y = int(tracks["track"].x[e] / 2), int(tracks["track"].y[e] / 2)
+    ring = frames[i][max(y - 6, 0):y + 7, max(x - 6, 0):x + 7].astype(int)
+    assert ((ring[..., 0] - ring[..., 1] > 80) & (ring[..., 0] - ring[..., 2] > 80)).any()
