@@ -58,15 +58,21 @@ CHECK_AP50_TOLERANCE = 0.03  # the test's tolerance on the check-set AP50 (rende
 
 
 def machine_info() -> str:
+    """The CPU, its generation and the vector unit torch dispatches to (bit-identical retraining
+    needs all three to match: a brand name such as "AMD EPYC" covers several generations)."""
     cpu = platform.processor() or platform.machine()
+    fields: dict[str, str] = {}
     try:
         for line in Path("/proc/cpuinfo").read_text().splitlines():
-            if line.startswith("model name"):
-                cpu = line.split(":", 1)[1].strip()
-                break
+            key, _, value = line.partition(":")
+            fields.setdefault(key.strip(), value.strip())
     except OSError:
         pass
-    return f"{cpu}, {os.cpu_count()} logical CPUs, {platform.system()} {platform.release()}, torch {torch.__version__}"
+    cpu = fields.get("model name", cpu)
+    if "cpu family" in fields and "model" in fields:
+        cpu += f" (family {fields['cpu family']} model {fields['model']})"
+    return (f"{cpu}, {os.cpu_count()} logical CPUs, {platform.system()} {platform.release()}, torch {torch.__version__}"
+            f" ({torch.backends.cpu.get_cpu_capability()})")
 
 
 def generate_sets(data_dir: Path, sets: dict[str, SetSpec] | None = None, progress: bool = True) -> dict[str, Path]:
@@ -220,7 +226,8 @@ def model_card(records: list[dict[str, Any]]) -> str:
               "## Limits",
               "- Single-shot grid detectors in all three families; no two-stage Faster R-CNN was trained.",
               "- Trained from scratch on simulated frames only; no pretraining.",
-              "- Bit-identical retraining holds for the same thread count and CPU kind.",
+              "- Bit-identical retraining holds for the same thread count, CPU generation and torch CPU",
+              "  capability (named in the machine line since 2026-12-25; older lines name only the CPU's brand).",
               ""]
     return "\n".join(lines)
 

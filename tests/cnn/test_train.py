@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from pathlib import Path
+
 import numpy as np
 import pytest
 import torch
@@ -81,3 +83,13 @@ def test_reuse_needs_the_same_recipe_data_and_input_size():
     older = {k: x for k, x in asdict(cfg).items() if k != "reg_radius"}
     assert trained_alike({**meta, "train": {"config": older}}, v, cfg), "a setting added since reads as its default"
     assert not trained_alike({**meta, "train": {"config": older}}, v, replace(cfg, reg_radius=1))
+
+
+def test_the_machine_line_names_what_bit_identical_retraining_needs():
+    from pymodel.cnn.pipeline import machine_info
+
+    line = machine_info()
+    assert f"torch {torch.__version__} ({torch.backends.cpu.get_cpu_capability()})" in line
+    cpuinfo = Path("/proc/cpuinfo")
+    if cpuinfo.exists() and "cpu family" in cpuinfo.read_text():  # x86: the generation, not only the brand
+        assert " (family " in line and " model " in line
