@@ -215,7 +215,7 @@ def _write_frames(tmp: Path, log, tracks, t_end, truth_xy, bgr, fps: int) -> Non
                         # the track's fix is mostly the fused position: a smaller ring inside it
                         cv2.circle(frame, (int(tr.x[e] / 2), int(tr.y[e] / 2)), 4 if name == "track" else 7,
                                    color, 2)
-            cv2.putText(frame, f"t={t / 1e6:5.2f}s  snn(orange) cnn(blue) fused(green) truth(cyan)", (4, 12),
+            cv2.putText(frame, f"t={t / 1e6:5.2f}s  snn(orange) cnn(blue) fused(green) truth(yellow)", (4, 12),
                         cv2.FONT_HERSHEY_SIMPLEX, 0.33, (255, 255, 255), 1, cv2.LINE_AA)
             if "track" in bgr:  # a second line: the first fills a 320 px wide frame
                 cv2.putText(frame, "track(red)", (4, 24), cv2.FONT_HERSHEY_SIMPLEX, 0.33, (255, 255, 255), 1,
