@@ -166,7 +166,7 @@ def run_and_report(scenario, name: str, args: argparse.Namespace, out: Path) -> 
     report["wall_s"] = time.perf_counter() - t0
     write_json_atomic(out / "report.json", report)
     rows = [("method", "hit rate (in view)", "chase hit rate", "valid rate", "median err (px)")]
-    for m in ("fused", "snn", "cnn", "vibe", "authors") + (("track",) if "track_hit_rate" in metrics else ()):
+    for m in ("fused", "snn", "cnn", "vibe", "authors") + (("track",) if settings.target_track else ()):
         rows.append((m, _fmt(metrics[f"{m}_hit_rate"]), _fmt(metrics[f"{m}_chase_hit_rate"]),
                      _fmt(metrics[f"{m}_valid_rate"]), _fmt(metrics[f"{m}_median_err_px"])))
     print(_table(rows))

@@ -40,6 +40,12 @@ def tracked(chase):
                      dataclasses.replace(SETTINGS, width=320, height=240, **PURSUITS["track"]), detector)
 
 
+@pytest.fixture(scope="module")
+def tracked_eval(chase, tracked):
+    """evaluate() of the tracked chase: (metrics, tracks)."""
+    return evaluate(tracked, chase[1])
+
+
 def test_stream_is_complete_and_ordered(chase):
     log, _ = chase
     rec = log.records
@@ -154,11 +160,11 @@ def test_the_track_pursuit_steers_by_the_target_track_and_slews_its_speed(chase,
     assert tracked.commands[:, 0].max() > 0 and np.abs(np.diff(tracked.commands[:, 0])).max() <= 4.0 / 200 + 1e-9
 
 
-def test_the_report_scores_the_target_track_as_a_method(chase, tracked):
+def test_the_report_scores_the_target_track_as_a_method(chase, tracked, tracked_eval):
     log, detector = chase
     assert log.track_xy.shape == (len(log.step_t_us), 2) and np.isnan(log.track_xy).all()  # no track
     assert "track_hit_rate" not in evaluate(log, detector)[0]
-    metrics, tracks = evaluate(tracked, detector)
+    metrics, tracks = tracked_eval
     held = np.isfinite(tracked.track_xy[:, 0])
     assert held.any() and not held[0]  # no track before the first step
     t_end = tracked.result.epochs["t_end"]
@@ -262,13 +268,12 @@ def test_a_near_target_leaving_at_the_side_turns_the_track_pursuit_after_it(chas
     assert authors.stats["track"]["pass_turns"] == 0 and not np.any(authors.commands[:, 1] == -2.0), "0: off"
 
 
-def test_the_video_draws_every_output_and_the_track(chase, tracked, tmp_path):
+def test_the_video_draws_every_output_and_the_track(tracked, tracked_eval, tmp_path):
     import cv2
 
     from pymodel.app.report import write_video
 
-    _, detector = chase
-    _, tracks = evaluate(tracked, detector)
+    _, tracks = tracked_eval
     path = write_video(tmp_path / "chase.mp4", tracked, tracks)
     cap, frames = cv2.VideoCapture(str(path)), []
     while (got := cap.read())[0]:
