@@ -13,8 +13,11 @@ from pymodel.errors import InputError
 def _train_all(args: argparse.Namespace) -> int:
     from pymodel.cnn.pipeline import train_all
 
+    if args.ship and (args.seed is not None or args.epochs_scale != 1.0):
+        print("error: --ship ships the recipe's weights: no --seed or --epochs-scale with it", file=sys.stderr)
+        return 2
     records = train_all(args.out, args.variant or None, ship=args.ship, progress=not args.quiet,
-                        epochs_scale=args.epochs_scale, jobs=args.jobs, reuse=args.reuse)
+                        epochs_scale=args.epochs_scale, jobs=args.jobs, reuse=args.reuse, seed=args.seed)
     print(f"wrote {Path(args.out) / 'metrics.json'} and {Path(args.out) / 'MODEL_CARD.md'}")
     return 0 if records else 1
 
@@ -88,6 +91,8 @@ def add_parser(subparsers) -> None:
     t.add_argument("--variant", action="append", choices=list(VARIANTS), help="only this variant (repeatable)")
     t.add_argument("--ship", action="store_true", help="also copy weights and model card to pymodel/cnn/weights/")
     t.add_argument("--epochs-scale", type=float, default=1.0, help="scale the epochs (quick experiments only)")
+    t.add_argument("--seed", type=int, help="train with this seed instead of the recipe's (spread over seeds; "
+                                            "not shippable)")
     t.add_argument("--jobs", type=int, default=1, help="variants trained at once (separate 1-thread processes)")
     t.add_argument("--reuse", action="store_true", help="keep checkpoints in --out trained with the same settings")
     t.add_argument("--quiet", action="store_true", help="no progress bars")

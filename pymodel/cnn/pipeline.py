@@ -9,6 +9,7 @@ these seeds and ``TrainConfig``, so a rerun on the same machine gives bit-identi
 
 from __future__ import annotations
 
+import hashlib
 import json
 import os
 import platform
@@ -59,7 +60,9 @@ CHECK_AP50_TOLERANCE = 0.03  # the test's tolerance on the check-set AP50 (rende
 
 def machine_info() -> str:
     """The CPU, its generation and the vector unit torch dispatches to (bit-identical retraining
-    needs all three to match: a brand name such as "AMD EPYC" covers several generations)."""
+    needs all three to match: a brand name such as "AMD EPYC" covers several generations, and
+    ``ATEN_CPU_CAPABILITY`` or ``ONEDNN_MAX_CPU_ISA`` change the kernels, and the bits, from the
+    first step: docs/cnn.md, reproducibility)."""
     cpu = platform.processor() or platform.machine()
     fields: dict[str, str] = {}
     try:
@@ -71,8 +74,10 @@ def machine_info() -> str:
     cpu = fields.get("model name", cpu)
     if "cpu family" in fields and "model" in fields:
         cpu += f" (family {fields['cpu family']} model {fields['model']})"
+    # oneDNN (the convolutions) picks its kernels by the CPU as well; a cap set for a run is named
+    onednn = os.environ.get("ONEDNN_MAX_CPU_ISA") or os.environ.get("DNNL_MAX_CPU_ISA")
     return (f"{cpu}, {os.cpu_count()} logical CPUs, {platform.system()} {platform.release()}, torch {torch.__version__}"
-            f" ({torch.backends.cpu.get_cpu_capability()})")
+            f" ({torch.backends.cpu.get_cpu_capability()}" + (f", oneDNN max ISA {onednn}" if onednn else "") + ")")
 
 
 def generate_sets(data_dir: Path, sets: dict[str, SetSpec] | None = None, progress: bool = True) -> dict[str, Path]:
@@ -89,16 +94,42 @@ def load_set(path: Path, input_hw: tuple[int, int], progress: bool = True) -> tu
     return frames, boxes, ds.dropped
 
 
+def set_fingerprint(frames: np.ndarray, boxes: list[np.ndarray]) -> str:
+    """SHA-256 of what a network reads from a set: its decoded frames at the input size and the boxes.
+
+    Recorded per set in each training record, so a retraining that differs can be told apart from
+    one fed other data (a renderer or image decoder of another version or CPU).
+    """
+    h = hashlib.sha256()
+    h.update(repr(frames.shape).encode())
+    h.update(np.ascontiguousarray(frames, np.uint8).tobytes())
+    for b in boxes:
+        h.update(len(b).to_bytes(4, "little"))
+        h.update(np.ascontiguousarray(b, "<f8").tobytes())
+    return h.hexdigest()
+
+
+def data_verdict(rec: dict[str, Any], shipped: dict[str, Any] | None) -> str:
+    """Whether a run's sets are the ones the shipped weights were trained and measured on."""
+    ours, theirs = rec.get("data_sha256", {}), (shipped or {}).get("data_sha256")
+    if not theirs:
+        return "not recorded for the shipped weights"
+    differ = [k for k in ours if theirs.get(k) != ours[k]]
+    return "identical" if not differ else "differ (" + ", ".join(differ) + ")"
+
+
 def train_variant(variant: str, paths: dict[str, Path], out_dir: Path, cfg: TrainConfig,
                   progress: bool = True) -> dict[str, Any]:
     """Train, evaluate and save one variant; returns its metrics record."""
     hw = VARIANTS[variant].input_hw
     tr_x, tr_b, tr_drop = load_set(paths["train"], hw, progress)
+    sha = {"train": set_fingerprint(tr_x, tr_b)}
     model, hist = train_model(variant, tr_x, tr_b, cfg, progress)
     del tr_x
     rec: dict[str, Any] = {"variant": variant, "family": VARIANTS[variant].family, "input_hw": list(hw)}
     for name in ("heldout", "check"):
         x, b, drop = load_set(paths[name], hw, progress)
+        sha[name] = set_fingerprint(x, b)
         rec[name] = evaluate(model, x, b)
         rec[name]["dropped_annotations"] = drop
     rec["train"] = {"n_frames": len(tr_b), "dropped_annotations": tr_drop,
@@ -109,6 +140,7 @@ def train_variant(variant: str, paths: dict[str, Path], out_dir: Path, cfg: Trai
     rec["fpga_ms_est"] = latency.fpga_latency_ms(variant)
     rec["fpga_epochs_est"] = latency.fpga_latency_epochs(variant)
     rec["datasets"] = {k: asdict(v) for k, v in DATASETS.items()}
+    rec["data_sha256"] = sha
     rec["machine"] = machine_info()
     save_weights(out_dir / f"{variant}.pt", variant, model, rec)
     return rec
@@ -215,7 +247,7 @@ def model_card(records: list[dict[str, Any]]) -> str:
             f"- `{r['variant']}` ({r['family']}): {t['n_frames']} frames, {c['epochs']} epochs, batch "
             f"{c['batch_size']}, AdamW lr {c['lr']} (warm-up + cosine), weight decay {c['weight_decay']}, "
             f"seed {c['seed']}, {c['threads']} threads; {_recipe(c)}; {t['seconds'] / 60:.1f} min; final epoch loss "
-            f"{t['epoch_loss'][-1]:.3f}; weights {r['weights_bytes'] / 1e6:.2f} MB.")
+            f"{t['epoch_loss'][-1]:.3f}; weights {r['weights_bytes'] / 1e6:.2f} MB." + _fingerprints(r))
     loads = ", ".join(f"{r['variant']} {r.get('load_avg_1min', float('nan')):.1f}" for r in records)
     machines = {r["machine"] for r in records}
     machine = (f"Machine: {r0['machine']}" if len(machines) == 1 else  # variants retrained on another machine kind
@@ -226,10 +258,20 @@ def model_card(records: list[dict[str, Any]]) -> str:
               "## Limits",
               "- Single-shot grid detectors in all three families; no two-stage Faster R-CNN was trained.",
               "- Trained from scratch on simulated frames only; no pretraining.",
-              "- Bit-identical retraining holds for the same thread count, CPU generation and torch CPU",
-              "  capability (named in the machine line since 2026-12-25; older lines name only the CPU's brand).",
+              "- Bit-identical retraining needs the same thread count and the same kernels: CPU generation, torch",
+              "  CPU capability and oneDNN ISA (the machine line names them since 2026-12-25; older lines name only",
+              "  the CPU's brand). On another CPU `make train-cnn` trains another draw of the recipe; docs/cnn.md",
+              "  (reproducibility) has the spread of AP50 over seeds and machines.",
               ""]
     return "\n".join(lines)
+
+
+def _fingerprints(r: dict[str, Any]) -> str:
+    """The data fingerprints of a record, shortened to 16 hex digits (older records have none)."""
+    sha = r.get("data_sha256")
+    if not sha:
+        return " Data fingerprints: not recorded (trained before 2026-12-25)."
+    return " Data sha256 (`set_fingerprint`): " + ", ".join(f"{k} {v[:16]}" for k, v in sha.items()) + "."
 
 
 def _recipe(c: dict[str, Any]) -> str:
@@ -262,7 +304,7 @@ def _write_atomic(path: Path, text: str) -> None:
 
 def train_all(out_dir: str | os.PathLike, variants: list[str] | None = None, ship: bool = False,
               progress: bool = True, epochs_scale: float = 1.0, jobs: int = 1,
-              reuse: bool = False) -> list[dict[str, Any]]:
+              reuse: bool = False, seed: int | None = None) -> list[dict[str, Any]]:
     """Generate the sets, train and evaluate ``variants`` (default all) into ``out_dir``.
 
     ``jobs`` > 1 trains that many variants at once in separate single-threaded processes (each run
@@ -270,7 +312,11 @@ def train_all(out_dir: str | os.PathLike, variants: list[str] | None = None, shi
     ``metrics.json`` and ``MODEL_CARD.md`` are also copied into ``pymodel/cnn/weights/``; in any
     case each new checkpoint is compared with the shipped one. ``reuse`` keeps a checkpoint in
     ``out_dir`` that was trained with the same settings and sets instead of training again.
+    ``seed`` replaces the recipe's seed (initial weights, crop and augmentation draws), to measure
+    the spread of a recipe over seeds; such weights are not the recipe's and cannot be shipped.
     """
+    if ship and (epochs_scale != 1.0 or seed is not None):
+        raise ValueError("--ship ships the recipe's weights: no --seed or --epochs-scale with it")
     import multiprocessing as mp
 
     out = Path(out_dir)
@@ -282,6 +328,8 @@ def train_all(out_dir: str | os.PathLike, variants: list[str] | None = None, shi
         cfg = TRAIN_CONFIGS[v]
         if epochs_scale != 1.0:
             cfg = replace(cfg, epochs=max(1, round(cfg.epochs * epochs_scale)))
+        if seed is not None:
+            cfg = replace(cfg, seed=seed)
         job_args.append((v, paths, out, cfg, progress, reuse))
     if jobs > 1 and len(job_args) > 1:
         # longest job first (input pixels x epochs), so the short ones fill the other process
@@ -292,6 +340,7 @@ def train_all(out_dir: str | os.PathLike, variants: list[str] | None = None, shi
     else:
         trained = [_train_job(a) for a in job_args]
     records = []
+    shipped_recs = shipped_metrics()
     for v, rec in zip(names, trained, strict=True):
         rec = finish_record(v, out, rec)
         shipped = weights_path(v)
@@ -299,8 +348,8 @@ def train_all(out_dir: str | os.PathLike, variants: list[str] | None = None, shi
         records.append(rec)
         print(f"{v}: AP50 {rec['heldout']['ap50']:.3f} hit {rec['heldout']['hit_rate']:.3f} "
               f"check AP50 {rec['check']['ap50']:.3f} cpu {rec['cpu_ms']:.1f} ms fpga~{rec['fpga_ms_est']:.2f} ms "
-              f"train {rec['train']['seconds'] / 60:.1f} min; identical to shipped weights: {rec['matches_shipped']}",
-              flush=True)
+              f"train {rec['train']['seconds'] / 60:.1f} min; identical to shipped weights: {rec['matches_shipped']}; "
+              f"data against the shipped record: {data_verdict(rec, shipped_recs.get(v))}", flush=True)
     _write_atomic(out / "metrics.json", json.dumps(records, indent=1))
     _write_atomic(out / "MODEL_CARD.md", model_card(records))
     if ship:
@@ -309,14 +358,14 @@ def train_all(out_dir: str | os.PathLike, variants: list[str] | None = None, shi
             tmp = WEIGHTS_DIR / f"{r['variant']}.pt.tmp"
             shutil.copyfile(out / f"{r['variant']}.pt", tmp)
             os.replace(tmp, WEIGHTS_DIR / f"{r['variant']}.pt")
-        shipped_metrics = {r["variant"]: r for r in records}
+        merged = {r["variant"]: r for r in records}
         old = WEIGHTS_DIR / "metrics.json"
         if old.is_file():  # keep the records of variants not retrained this time
             prev = {r["variant"]: r for r in json.loads(old.read_text())}
-            shipped_metrics = {**prev, **shipped_metrics}
+            merged = {**prev, **merged}
         # matches_shipped compares with the weights this run replaced: not a property of the shipped ones
-        recs = [{k: x for k, x in shipped_metrics[v].items() if k != "matches_shipped"}
-                for v in VARIANTS if v in shipped_metrics]
+        recs = [{k: x for k, x in merged[v].items() if k != "matches_shipped"}
+                for v in VARIANTS if v in merged]
         _write_atomic(WEIGHTS_DIR / "metrics.json", json.dumps(recs, indent=1))
         _write_atomic(WEIGHTS_DIR / "MODEL_CARD.md", model_card(recs))
     return records

@@ -37,3 +37,16 @@ def test_detect_unreadable_image(tmp_path, capsys):
     bad.write_bytes(b"garbage")
     assert main(["cnn", "detect", "--variant", "squeezenet_yolo", "--weights", str(w), str(bad)]) == 2
     assert "cannot be read as an image" in capsys.readouterr().err
+
+
+def test_ship_refuses_weights_that_are_not_the_recipes(tmp_path, capsys):
+    from pymodel.cnn.detector import WEIGHTS_DIR
+
+    before = {p.name: p.stat().st_mtime_ns for p in WEIGHTS_DIR.iterdir()}
+    for extra in (["--seed", "1"], ["--epochs-scale", "0.5"]):
+        code = main(["cnn", "train-all", "--out", str(tmp_path / "out"), "--variant", "squeezenet_yolo",
+                     "--ship", "--quiet", *extra])
+        assert code == 2
+        assert "--ship ships the recipe's weights" in capsys.readouterr().err
+    assert not (tmp_path / "out").exists(), "refused before any set was generated"
+    assert {p.name: p.stat().st_mtime_ns for p in WEIGHTS_DIR.iterdir()} == before

@@ -62,3 +62,11 @@ def test_shipped_weights_reproduce_check_ap50(variant, check_set):
     ap = average_precision(boxes, dets)
     expected = shipped_metrics()[variant]["check"]["ap50"]
     assert abs(ap - expected) <= CHECK_AP50_TOLERANCE, f"{variant}: AP50 {ap:.4f}, model card says {expected:.4f}"
+
+
+def test_the_model_card_is_generated_from_the_shipped_records():
+    from pymodel.cnn.pipeline import model_card
+
+    recs = shipped_metrics()
+    assert (WEIGHTS_DIR / "MODEL_CARD.md").read_text() == model_card([recs[v] for v in VARIANTS]), \
+        "MODEL_CARD.md is written by pipeline.model_card from metrics.json; regenerate it, do not edit it"

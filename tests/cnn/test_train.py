@@ -85,11 +85,38 @@ def test_reuse_needs_the_same_recipe_data_and_input_size():
     assert not trained_alike({**meta, "train": {"config": older}}, v, replace(cfg, reg_radius=1))
 
 
-def test_the_machine_line_names_what_bit_identical_retraining_needs():
+def test_the_machine_line_names_what_bit_identical_retraining_needs(monkeypatch):
     from pymodel.cnn.pipeline import machine_info
 
+    monkeypatch.delenv("ONEDNN_MAX_CPU_ISA", raising=False)
+    monkeypatch.delenv("DNNL_MAX_CPU_ISA", raising=False)
     line = machine_info()
     assert f"torch {torch.__version__} ({torch.backends.cpu.get_cpu_capability()})" in line
+    monkeypatch.setenv("ONEDNN_MAX_CPU_ISA", "AVX2")
+    assert machine_info().endswith(f"({torch.backends.cpu.get_cpu_capability()}, oneDNN max ISA AVX2)")
     cpuinfo = Path("/proc/cpuinfo")
     if cpuinfo.exists() and "cpu family" in cpuinfo.read_text():  # x86: the generation, not only the brand
         assert " (family " in line and " model " in line
+
+
+def test_the_data_fingerprint_sees_one_pixel_one_box_and_where_a_box_belongs():
+    from pymodel.cnn.pipeline import data_verdict, set_fingerprint
+
+    imgs, boxes = squares(6, 3)
+    ref = set_fingerprint(imgs, boxes)
+    assert set_fingerprint(imgs.copy(), [b.copy() for b in boxes]) == ref
+    one_pixel = imgs.copy()
+    one_pixel[2, 5, 7, 1] ^= 1
+    assert set_fingerprint(one_pixel, boxes) != ref
+    nudged = [b.copy() for b in boxes]
+    nudged[0][0, 0] += 1e-9
+    assert set_fingerprint(imgs, nudged) != ref
+    # the same boxes, one moved to the next frame: the per-frame counts are part of the fingerprint
+    moved = [np.concatenate([boxes[0], boxes[1]]), boxes[1][:0], *boxes[2:]]
+    assert set_fingerprint(imgs, moved) != ref
+
+    rec = {"data_sha256": {"train": ref, "check": "c"}}
+    assert data_verdict(rec, {"data_sha256": {"train": ref, "check": "c"}}) == "identical"
+    assert data_verdict(rec, {"data_sha256": {"train": "x", "check": "c"}}) == "differ (train)"
+    assert data_verdict(rec, {}) == "not recorded for the shipped weights"
+    assert data_verdict(rec, None) == "not recorded for the shipped weights"
