@@ -11,13 +11,14 @@ from pymodel.errors import InputError
 
 
 def _train_all(args: argparse.Namespace) -> int:
-    from pymodel.cnn.pipeline import train_all
+    from pymodel.cnn.pipeline import NotTheRecipe, train_all
 
-    if args.ship and (args.seed is not None or args.epochs_scale != 1.0):
-        print("error: --ship ships the recipe's weights: no --seed or --epochs-scale with it", file=sys.stderr)
+    try:
+        records = train_all(args.out, args.variant or None, ship=args.ship, progress=not args.quiet,
+                            epochs_scale=args.epochs_scale, jobs=args.jobs, reuse=args.reuse, seed=args.seed)
+    except NotTheRecipe as exc:  # refused before any work
+        print(f"error: {exc}", file=sys.stderr)
         return 2
-    records = train_all(args.out, args.variant or None, ship=args.ship, progress=not args.quiet,
-                        epochs_scale=args.epochs_scale, jobs=args.jobs, reuse=args.reuse, seed=args.seed)
     print(f"wrote {Path(args.out) / 'metrics.json'} and {Path(args.out) / 'MODEL_CARD.md'}")
     return 0 if records else 1
 

@@ -296,6 +296,10 @@ def _recipe(c: dict[str, Any]) -> str:
     return ", ".join(parts)
 
 
+class NotTheRecipe(ValueError):
+    """Weights asked to be shipped that the recipe (``TRAIN_CONFIGS``) would not train."""
+
+
 def _write_atomic(path: Path, text: str) -> None:
     tmp = path.with_name(path.name + ".tmp")
     tmp.write_text(text)
@@ -316,7 +320,7 @@ def train_all(out_dir: str | os.PathLike, variants: list[str] | None = None, shi
     the spread of a recipe over seeds; such weights are not the recipe's and cannot be shipped.
     """
     if ship and (epochs_scale != 1.0 or seed is not None):
-        raise ValueError("--ship ships the recipe's weights: no --seed or --epochs-scale with it")
+        raise NotTheRecipe("--ship ships the recipe's weights: no --seed or --epochs-scale with it")
     import multiprocessing as mp
 
     out = Path(out_dir)
