@@ -15,7 +15,8 @@ def _train_all(args: argparse.Namespace) -> int:
 
     try:
         records = train_all(args.out, args.variant or None, ship=args.ship, progress=not args.quiet,
-                            epochs_scale=args.epochs_scale, jobs=args.jobs, reuse=args.reuse, seed=args.seed)
+                            epochs_scale=args.epochs_scale, jobs=args.jobs, reuse=args.reuse, seed=args.seed,
+                            kernels=args.kernels)
     except NotTheRecipe as exc:  # refused before any work
         print(f"error: {exc}", file=sys.stderr)
         return 2
@@ -94,6 +95,9 @@ def add_parser(subparsers) -> None:
     t.add_argument("--epochs-scale", type=float, default=1.0, help="scale the epochs (quick experiments only)")
     t.add_argument("--seed", type=int, help="train with this seed instead of the recipe's (spread over seeds; "
                                             "not shippable)")
+    t.add_argument("--kernels", choices=["native", "portable"],
+                   help="train on these CPU kernels instead of the recipe's (portable: the same weights on any "
+                        "x86-64 CPU, about 2.5x slower; not shippable unless the recipe's)")
     t.add_argument("--jobs", type=int, default=1, help="variants trained at once (separate 1-thread processes)")
     t.add_argument("--reuse", action="store_true", help="keep checkpoints in --out trained with the same settings")
     t.add_argument("--quiet", action="store_true", help="no progress bars")

@@ -13,6 +13,7 @@ import hashlib
 import json
 import os
 import platform
+import re
 import shutil
 from dataclasses import asdict, dataclass, replace
 from pathlib import Path
@@ -21,6 +22,7 @@ from typing import Any
 import numpy as np
 import torch
 
+from pymodel.cnn import kernels as cpu_kernels
 from pymodel.cnn import latency
 from pymodel.cnn.data import ensure_generated, load_frames, read_coco, scale_boxes
 from pymodel.cnn.detector import WEIGHTS_DIR, load_detector, save_weights, weights_path
@@ -51,7 +53,7 @@ FRAME_W, FRAME_H = 640, 480
 # (HN8): fewer strong false alarms for the closed loop's track, chosen by closed-loop A/B runs.
 _RECIPE = {"whole_box": True, "scale_p": 0.3, "scale_min": 0.5, "giou_weight": 1.0}
 TRAIN_CONFIGS: dict[str, TrainConfig] = {
-    "squeezenet_yolo": TrainConfig(epochs=60, **_RECIPE),
+    "squeezenet_yolo": TrainConfig(epochs=60, kernels="portable", **_RECIPE),
     "googlenet_yolo": TrainConfig(epochs=60, hard_negative_p=0.8, keep_cut_boxes=True, **_RECIPE),
     "resnet_retina": TrainConfig(epochs=80, hard_negative_p=0.5, **_RECIPE),
 }
@@ -59,10 +61,10 @@ CHECK_AP50_TOLERANCE = 0.03  # the test's tolerance on the check-set AP50 (rende
 
 
 def machine_info() -> str:
-    """The CPU, its generation and the vector unit torch dispatches to (bit-identical retraining
-    needs all three to match: a brand name such as "AMD EPYC" covers several generations, and
-    ``ATEN_CPU_CAPABILITY`` or ``ONEDNN_MAX_CPU_ISA`` change the kernels, and the bits, from the
-    first step: docs/cnn.md, reproducibility)."""
+    """The CPU, its generation and the kernels torch runs on it (bit-identical retraining with the
+    machine's own kernels needs all three to match: a brand name such as "AMD EPYC" covers several
+    generations, and the kernels change the bits from the first step: docs/cnn.md, reproducibility;
+    the portable kernels of kernels.py need only the same torch build)."""
     cpu = platform.processor() or platform.machine()
     fields: dict[str, str] = {}
     try:
@@ -74,10 +76,8 @@ def machine_info() -> str:
     cpu = fields.get("model name", cpu)
     if "cpu family" in fields and "model" in fields:
         cpu += f" (family {fields['cpu family']} model {fields['model']})"
-    # oneDNN (the convolutions) picks its kernels by the CPU as well; a cap set for a run is named
-    onednn = os.environ.get("ONEDNN_MAX_CPU_ISA") or os.environ.get("DNNL_MAX_CPU_ISA")
     return (f"{cpu}, {os.cpu_count()} logical CPUs, {platform.system()} {platform.release()}, torch {torch.__version__}"
-            f" ({torch.backends.cpu.get_cpu_capability()}" + (f", oneDNN max ISA {onednn}" if onednn else "") + ")")
+            f" ({cpu_kernels.describe()})")
 
 
 def generate_sets(data_dir: Path, sets: dict[str, SetSpec] | None = None, progress: bool = True) -> dict[str, Path]:
@@ -158,6 +158,7 @@ def trained_alike(meta: dict[str, Any], variant: str, cfg: TrainConfig) -> bool:
 
 def _train_job(args: tuple[str, dict[str, Path], Path, TrainConfig, bool, bool]) -> dict[str, Any]:
     variant, paths, out_dir, cfg, progress, reuse = args
+    cpu_kernels.use(cfg.kernels)  # before this process's first torch operation (the checkpoint load below)
     ckpt = out_dir / f"{variant}.pt"
     if reuse and ckpt.is_file():
         meta = torch.load(ckpt, map_location="cpu", weights_only=True).get("meta", {})
@@ -246,7 +247,7 @@ def model_card(records: list[dict[str, Any]]) -> str:
         lines.append(
             f"- `{r['variant']}` ({r['family']}): {t['n_frames']} frames, {c['epochs']} epochs, batch "
             f"{c['batch_size']}, AdamW lr {c['lr']} (warm-up + cosine), weight decay {c['weight_decay']}, "
-            f"seed {c['seed']}, {c['threads']} threads; {_recipe(c)}; {t['seconds'] / 60:.1f} min; final epoch loss "
+            f"seed {c['seed']}, {c['threads']} threads, {c.get('kernels', 'native')} kernels; {_recipe(c)}; {t['seconds'] / 60:.1f} min; final epoch loss "
             f"{t['epoch_loss'][-1]:.3f}; weights {r['weights_bytes'] / 1e6:.2f} MB." + _fingerprints(r))
     loads = ", ".join(f"{r['variant']} {r.get('load_avg_1min', float('nan')):.1f}" for r in records)
     machines = {r["machine"] for r in records}
@@ -258,12 +259,33 @@ def model_card(records: list[dict[str, Any]]) -> str:
               "## Limits",
               "- Single-shot grid detectors in all three families; no two-stage Faster R-CNN was trained.",
               "- Trained from scratch on simulated frames only; no pretraining.",
-              "- Bit-identical retraining needs the same thread count and the same kernels: CPU generation, torch",
-              "  CPU capability and oneDNN ISA (the machine line names them since 2026-12-25; older lines name only",
-              "  the CPU's brand). On another CPU `make train-cnn` trains another draw of the recipe; docs/cnn.md",
-              "  (reproducibility) has the spread of AP50 over seeds and machines.",
+              *_retraining_limits(records),
               ""]
     return "\n".join(lines)
+
+
+def _retraining_limits(records: list[dict[str, Any]]) -> list[str]:
+    """What bit-identical retraining needs, per kind of kernels the records were trained on."""
+    def trained_on(kind: str) -> list[dict[str, Any]]:
+        return [r for r in records if r["train"]["config"].get("kernels", "native") == kind]
+
+    lines = []
+    if portable := trained_on("portable"):
+        torches = sorted({m.group(1) for r in portable if (m := re.search(r"torch (\S+)", r["machine"]))})
+        lines += [f"- {', '.join(r['variant'] for r in portable)}: trained on the portable kernels "
+                  "(`pymodel/cnn/kernels.py`), so `make train-cnn`",
+                  f"  is meant to repeat {'it' if len(portable) == 1 else 'them'} bit for bit on any x86-64 CPU "
+                  f"with torch {', '.join(torches)}; verified on one",
+                  "  machine with its ISA capped, and on each machine that runs `tests/cnn/test_kernels.py` (a short",
+                  "  training against a recorded hash)."]
+    if native := trained_on("native"):
+        lines += [f"- {', '.join(r['variant'] for r in native)}: trained on the machine's own kernels; "
+                  "bit-identical retraining needs the same",
+                  "  thread count and kernels: CPU generation, torch CPU capability and oneDNN ISA (the machine line",
+                  "  names them since 2026-12-25; older lines name only the CPU's brand). On another CPU",
+                  "  `make train-cnn` trains another draw of the recipe; docs/cnn.md (reproducibility) has the spread",
+                  "  of AP50 over seeds and machines."]
+    return lines
 
 
 def _fingerprints(r: dict[str, Any]) -> str:
@@ -308,7 +330,7 @@ def _write_atomic(path: Path, text: str) -> None:
 
 def train_all(out_dir: str | os.PathLike, variants: list[str] | None = None, ship: bool = False,
               progress: bool = True, epochs_scale: float = 1.0, jobs: int = 1,
-              reuse: bool = False, seed: int | None = None) -> list[dict[str, Any]]:
+              reuse: bool = False, seed: int | None = None, kernels: str | None = None) -> list[dict[str, Any]]:
     """Generate the sets, train and evaluate ``variants`` (default all) into ``out_dir``.
 
     ``jobs`` > 1 trains that many variants at once in separate single-threaded processes (each run
@@ -317,28 +339,31 @@ def train_all(out_dir: str | os.PathLike, variants: list[str] | None = None, shi
     case each new checkpoint is compared with the shipped one. ``reuse`` keeps a checkpoint in
     ``out_dir`` that was trained with the same settings and sets instead of training again.
     ``seed`` replaces the recipe's seed (initial weights, crop and augmentation draws), to measure
-    the spread of a recipe over seeds; such weights are not the recipe's and cannot be shipped.
+    the spread of a recipe over seeds, and ``kernels`` its CPU kernels (kernels.py); such weights
+    are not the recipe's and cannot be shipped. A run on the portable kernels, and each run when
+    ``jobs`` > 1, trains in a new process of its own (the kernels are chosen once per process).
     """
-    if ship and (epochs_scale != 1.0 or seed is not None):
-        raise NotTheRecipe("--ship ships the recipe's weights: no --seed or --epochs-scale with it")
+    names = variants or list(VARIANTS)
+    cfgs = {}
+    for v in names:
+        cfg = TRAIN_CONFIGS[v]
+        if epochs_scale != 1.0:
+            cfg = replace(cfg, epochs=max(1, round(cfg.epochs * epochs_scale)))
+        cfg = replace(cfg, seed=cfg.seed if seed is None else seed, kernels=kernels or cfg.kernels)
+        if ship and cfg != TRAIN_CONFIGS[v]:
+            raise NotTheRecipe(f"--ship ships the recipe's weights: {v} would train with other settings "
+                               "(--seed, --epochs-scale or --kernels)")
+        cfgs[v] = cfg
     import multiprocessing as mp
 
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
     paths = generate_sets(out / "data", progress=progress)
-    names = variants or list(VARIANTS)
-    job_args = []
-    for v in names:
-        cfg = TRAIN_CONFIGS[v]
-        if epochs_scale != 1.0:
-            cfg = replace(cfg, epochs=max(1, round(cfg.epochs * epochs_scale)))
-        if seed is not None:
-            cfg = replace(cfg, seed=seed)
-        job_args.append((v, paths, out, cfg, progress, reuse))
-    if jobs > 1 and len(job_args) > 1:
+    job_args = [(v, paths, out, cfgs[v], progress, reuse) for v in names]
+    if jobs > 1 or any(c.kernels != "native" for c in cfgs.values()):
         # longest job first (input pixels x epochs), so the short ones fill the other process
         order = sorted(range(len(job_args)), key=lambda k: -_cost(job_args[k][0], job_args[k][3]))
-        with mp.get_context("spawn").Pool(min(jobs, len(job_args))) as pool:
+        with mp.get_context("spawn").Pool(min(jobs, len(job_args)), maxtasksperchild=1) as pool:
             done = pool.map(_train_job, [job_args[k] for k in order], chunksize=1)
         trained = [done[order.index(k)] for k in range(len(job_args))]
     else:

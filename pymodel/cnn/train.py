@@ -3,7 +3,9 @@
 Determinism: one seed drives ``torch.manual_seed`` (initial weights) and a numpy ``Generator``
 (shuffling and augmentation); ``torch.use_deterministic_algorithms(True)`` and a fixed thread count
 make the float reductions repeat, so the same data, config and machine give bit-identical weights.
-(A different thread count or CPU may change the last bits: the kernels then sum in another order.)
+A different thread count or CPU changes the bits: the kernels then sum in another order. With
+``kernels="portable"`` (kernels.py) the CPU no longer chooses the kernels, and the same data and
+config give the same weights on any x86-64 CPU.
 
 Crops: the networks are fully convolutional, so they train on ``crop_hw`` crops of the frame at
 network size and run on the whole frame. A crop costs a fraction of a frame, which buys the larger
@@ -45,6 +47,7 @@ from tqdm import tqdm
 
 from pymodel.cnn.boxes import decode, detection_loss, encode_targets, iou_cxcywh
 from pymodel.cnn.detector import MEAN, STD
+from pymodel.cnn.kernels import use as use_kernels
 from pymodel.cnn.metrics import (
     average_precision,
     by_frame_edge,
@@ -83,9 +86,13 @@ class TrainConfig:
     mine_min_score: float = 0.05  # a detection below this score is not worth a crop
     # cells around a box's centre cell that learn its box (boxes.py): 0 the centre cell only, 1 the 3 x 3
     reg_radius: int = 0
+    # the CPU kernels (kernels.py): "native" the machine's own; "portable" the same sums on any x86-64
+    # CPU, about 2.5x slower, and only in a process that has run no torch operation before
+    kernels: str = "native"
 
 
-def seed_everything(seed: int, threads: int) -> None:
+def seed_everything(seed: int, threads: int, kernels: str = "native") -> None:
+    use_kernels(kernels)  # first: the portable kernels must be set before any torch operation
     torch.manual_seed(seed)
     torch.use_deterministic_algorithms(True)
     torch.set_num_threads(threads)
@@ -231,7 +238,7 @@ def train_model(variant: str, images: np.ndarray, boxes: list[np.ndarray], cfg: 
     spec = VARIANTS[variant]
     if images.shape[1:3] != spec.input_hw:
         raise ValueError(f"images are {images.shape[1:3]}, {variant} expects {spec.input_hw}")
-    seed_everything(cfg.seed, cfg.threads)
+    seed_everything(cfg.seed, cfg.threads, cfg.kernels)
     rng = np.random.default_rng(cfg.seed)
     model = build_model(variant, cfg.reg_radius)
     model.train()

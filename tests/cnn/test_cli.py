@@ -41,9 +41,11 @@ def test_detect_unreadable_image(tmp_path, capsys):
 
 def test_ship_refuses_weights_that_are_not_the_recipes(tmp_path, capsys):
     from pymodel.cnn.detector import WEIGHTS_DIR
+    from pymodel.cnn.pipeline import TRAIN_CONFIGS
 
+    other_kernels = "native" if TRAIN_CONFIGS["squeezenet_yolo"].kernels == "portable" else "portable"
     before = {p.name: p.stat().st_mtime_ns for p in WEIGHTS_DIR.iterdir()}
-    for extra in (["--seed", "1"], ["--epochs-scale", "0.5"]):
+    for extra in (["--seed", "1"], ["--epochs-scale", "0.5"], ["--kernels", other_kernels]):
         code = main(["cnn", "train-all", "--out", str(tmp_path / "out"), "--variant", "squeezenet_yolo",
                      "--ship", "--quiet", *extra])
         assert code == 2

@@ -70,3 +70,16 @@ def test_the_model_card_is_generated_from_the_shipped_records():
     recs = shipped_metrics()
     assert (WEIGHTS_DIR / "MODEL_CARD.md").read_text() == model_card([recs[v] for v in VARIANTS]), \
         "MODEL_CARD.md is written by pipeline.model_card from metrics.json; regenerate it, do not edit it"
+
+
+def test_the_model_card_says_which_weights_repeat_on_any_cpu():
+    from pymodel.cnn.pipeline import model_card
+
+    card = model_card([shipped_metrics()[v] for v in VARIANTS])
+    limits = card[card.index("## Limits"):]
+    portable = [line for line in limits.splitlines() if "trained on the portable kernels" in line]
+    native = [line for line in limits.splitlines() if "trained on the machine's own kernels" in line]
+    for v in VARIANTS:
+        kind = shipped_metrics()[v]["train"]["config"].get("kernels", "native")
+        assert any(v in line for line in (portable if kind == "portable" else native)), (v, kind)
+        assert not any(v in line for line in (native if kind == "portable" else portable)), (v, kind)
