@@ -97,7 +97,7 @@ def add_parser(subparsers) -> None:
                                             "not shippable)")
     t.add_argument("--kernels", choices=["native", "portable"],
                    help="train on these CPU kernels instead of the recipe's (portable: the same weights on any "
-                        "x86-64 CPU, about 2.5x slower; not shippable unless the recipe's)")
+                        "x86-64 CPU, 2-4x slower; not shippable unless the recipe's)")
     t.add_argument("--jobs", type=int, default=1, help="variants trained at once (separate 1-thread processes)")
     t.add_argument("--reuse", action="store_true", help="keep checkpoints in --out trained with the same settings")
     t.add_argument("--quiet", action="store_true", help="no progress bars")

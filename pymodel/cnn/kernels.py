@@ -8,7 +8,7 @@ of one recipe on another CPU sums in another order from the first step and ends 
 ATen's default (non-vector) kernels, convolutions as im2col + MKL GEMM (oneDNN and NNPACK off), and
 MKL in its reproducibility mode ``COMPATIBLE,STRICT`` (one code path on every x86-64 CPU, any
 alignment). With the thread count fixed by the recipe, the sums are the same on any x86-64 CPU with
-this torch build. It costs about 2.5 times the training time of the ``native`` set.
+this torch build. A recipe trains 2-4 times as long as on the ``native`` set (docs/cnn.md).
 
 The settings are per process and must be made before its first torch operation (ATen and MKL pick
 their kernels once); ``use`` checks that they took.

@@ -87,7 +87,7 @@ class TrainConfig:
     # cells around a box's centre cell that learn its box (boxes.py): 0 the centre cell only, 1 the 3 x 3
     reg_radius: int = 0
     # the CPU kernels (kernels.py): "native" the machine's own; "portable" the same sums on any x86-64
-    # CPU, about 2.5x slower, and only in a process that has run no torch operation before
+    # CPU, 2-4x slower, and only in a process that has run no torch operation before
     kernels: str = "native"
 
 
