@@ -83,6 +83,7 @@ def _run(handler):
 
 
 def add_parser(subparsers) -> None:
+    from pymodel.cnn.kernels import KERNELS
     from pymodel.cnn.models import VARIANTS
 
     p = subparsers.add_parser("cnn", help="train, evaluate and time the CNN drone detectors")
@@ -95,7 +96,7 @@ def add_parser(subparsers) -> None:
     t.add_argument("--epochs-scale", type=float, default=1.0, help="scale the epochs (quick experiments only)")
     t.add_argument("--seed", type=int, help="train with this seed instead of the recipe's (spread over seeds; "
                                             "not shippable)")
-    t.add_argument("--kernels", choices=["native", "portable"],
+    t.add_argument("--kernels", choices=KERNELS,
                    help="train on these CPU kernels instead of the recipe's (portable: the same weights on any "
                         "x86-64 CPU, 2-4x slower; not shippable unless the recipe's)")
     t.add_argument("--jobs", type=int, default=1, help="variants trained at once (separate 1-thread processes)")

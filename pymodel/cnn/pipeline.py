@@ -13,7 +13,6 @@ import hashlib
 import json
 import os
 import platform
-import re
 import shutil
 from dataclasses import asdict, dataclass, replace
 from pathlib import Path
@@ -271,13 +270,12 @@ def _retraining_limits(records: list[dict[str, Any]]) -> list[str]:
 
     lines = []
     if portable := trained_on("portable"):
-        torches = sorted({m.group(1) for r in portable if (m := re.search(r"torch (\S+)", r["machine"]))})
         lines += [f"- {', '.join(r['variant'] for r in portable)}: trained on the portable kernels "
                   "(`pymodel/cnn/kernels.py`), so `make train-cnn`",
                   f"  is meant to repeat {'it' if len(portable) == 1 else 'them'} bit for bit on any x86-64 CPU "
-                  f"with torch {', '.join(torches)}; verified on one",
-                  "  machine with its ISA capped, and on each machine that runs `tests/cnn/test_kernels.py` (a short",
-                  "  training against a recorded hash)."]
+                  "with the torch build of its machine line;",
+                  "  verified on one machine with its ISA capped, and on each machine that runs",
+                  "  `tests/cnn/test_kernels.py` (a short training against a recorded hash)."]
     if native := trained_on("native"):
         lines += [f"- {', '.join(r['variant'] for r in native)}: trained on the machine's own kernels; "
                   "bit-identical retraining needs the same",
