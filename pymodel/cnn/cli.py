@@ -9,17 +9,23 @@ from pathlib import Path
 
 from pymodel.errors import InputError
 
+EXIT_PAUSED = 75  # sysexits' EX_TEMPFAIL: not done yet, the same command (with --reuse) continues
+
 
 def _train_all(args: argparse.Namespace) -> int:
     from pymodel.cnn.pipeline import NotTheRecipe, train_all
+    from pymodel.cnn.train import TrainingPaused
 
     try:
         records = train_all(args.out, args.variant or None, ship=args.ship, progress=not args.quiet,
                             epochs_scale=args.epochs_scale, jobs=args.jobs, reuse=args.reuse, seed=args.seed,
-                            kernels=args.kernels)
+                            kernels=args.kernels, time_limit_min=args.time_limit)
     except NotTheRecipe as exc:  # refused before any work
         print(f"error: {exc}", file=sys.stderr)
         return 2
+    except TrainingPaused:  # train_all printed each paused variant
+        print("paused: run the same command with --reuse to continue", file=sys.stderr)
+        return EXIT_PAUSED
     print(f"wrote {Path(args.out) / 'metrics.json'} and {Path(args.out) / 'MODEL_CARD.md'}")
     return 0 if records else 1
 
@@ -100,7 +106,12 @@ def add_parser(subparsers) -> None:
                    help="train on these CPU kernels instead of the recipe's (portable: the same weights on any "
                         "x86-64 CPU, 2-4x slower; not shippable unless the recipe's)")
     t.add_argument("--jobs", type=int, default=1, help="variants trained at once (separate 1-thread processes)")
-    t.add_argument("--reuse", action="store_true", help="keep checkpoints in --out trained with the same settings")
+    t.add_argument("--reuse", action="store_true",
+                   help="keep checkpoints in --out trained with the same settings, and continue trainings there "
+                        "that were interrupted or paused (to the same weights)")
+    t.add_argument("--time-limit", type=float, metavar="MIN",
+                   help="pause each training still running MIN minutes after the start at its next epoch end "
+                        f"(exit {EXIT_PAUSED}; continue with --reuse)")
     t.add_argument("--quiet", action="store_true", help="no progress bars")
     t.set_defaults(func=_run(_train_all))
 

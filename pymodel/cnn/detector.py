@@ -27,6 +27,7 @@ import cv2
 import numpy as np
 import torch
 
+from pymodel.atomic import atomic_output
 from pymodel.cnn.boxes import decode
 from pymodel.cnn.models import STRIDE, VARIANTS, build_model
 from pymodel.errors import InputError
@@ -173,12 +174,9 @@ def weights_digest(path: str | os.PathLike) -> str:
 
 def save_weights(path: str | os.PathLike, variant: str, model: torch.nn.Module, meta: dict[str, Any]) -> None:
     """Write a checkpoint atomically (temp name, then rename): never a half-written weights file."""
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    tmp = path.with_name(path.name + ".tmp")
     state = {k: v.detach().clone() for k, v in model.state_dict().items()}
-    torch.save({"format": 1, "variant": variant, "state_dict": state, "meta": meta}, tmp)
-    os.replace(tmp, path)
+    with atomic_output(path) as tmp:
+        torch.save({"format": 1, "variant": variant, "state_dict": state, "meta": meta}, tmp)
 
 
 def load_detector(variant: str, path: str | os.PathLike | None = None,

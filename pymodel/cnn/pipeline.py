@@ -14,6 +14,7 @@ import json
 import os
 import platform
 import shutil
+import time
 from dataclasses import asdict, dataclass, replace
 from pathlib import Path
 from typing import Any
@@ -21,12 +22,13 @@ from typing import Any
 import numpy as np
 import torch
 
+from pymodel.atomic import atomic_output, write_text
 from pymodel.cnn import kernels as cpu_kernels
 from pymodel.cnn import latency
 from pymodel.cnn.data import ensure_generated, load_frames, read_coco, scale_boxes
 from pymodel.cnn.detector import WEIGHTS_DIR, load_detector, save_weights, weights_path
 from pymodel.cnn.models import VARIANTS
-from pymodel.cnn.train import TrainConfig, evaluate, train_model
+from pymodel.cnn.train import Resume, TrainConfig, TrainingPaused, evaluate, train_model
 
 
 @dataclass(frozen=True)
@@ -117,13 +119,37 @@ def data_verdict(rec: dict[str, Any], shipped: dict[str, Any] | None) -> str:
     return "identical" if not differ else "differ (" + ", ".join(differ) + ")"
 
 
+def state_path(out_dir: Path, variant: str) -> Path:
+    """Where a training of ``variant`` into ``out_dir`` keeps its state between epochs."""
+    return out_dir / f"{variant}.train-state.pt"
+
+
+def resume_key(variant: str, cfg: TrainConfig, train_sha256: str) -> str:
+    """What a training state must have been trained on to be continued: the same variant, config and
+    training set, and on the native kernels the same machine (they choose other sums elsewhere)."""
+    kernels = machine_info() if cfg.kernels == "native" else f"torch {torch.__version__} ({cpu_kernels.describe()})"
+    return json.dumps({"variant": variant, "config": asdict(cfg), "train": train_sha256, "kernels": kernels},
+                      sort_keys=True)
+
+
 def train_variant(variant: str, paths: dict[str, Path], out_dir: Path, cfg: TrainConfig,
-                  progress: bool = True) -> dict[str, Any]:
-    """Train, evaluate and save one variant; returns its metrics record."""
+                  progress: bool = True, resume: bool = False, deadline: float | None = None) -> dict[str, Any]:
+    """Train, evaluate and save one variant; returns its metrics record.
+
+    The training keeps its state in ``state_path`` at every epoch end. With ``resume`` a state left
+    there by an interrupted or paused run of the same settings is continued (to the same weights);
+    without it the training starts over. At the first epoch end after ``deadline`` (``time.time()``)
+    it pauses: ``TrainingPaused``.
+    """
     hw = VARIANTS[variant].input_hw
     tr_x, tr_b, tr_drop = load_set(paths["train"], hw, progress)
     sha = {"train": set_fingerprint(tr_x, tr_b)}
-    model, hist = train_model(variant, tr_x, tr_b, cfg, progress)
+    state = state_path(out_dir, variant)
+    if not resume:
+        state.unlink(missing_ok=True)
+    stop = None if deadline is None else (lambda _epochs_done: time.time() >= deadline)
+    model, hist = train_model(variant, tr_x, tr_b, cfg, progress, Resume(state, resume_key(variant, cfg, sha["train"])),
+                              stop)
     del tr_x
     rec: dict[str, Any] = {"variant": variant, "family": VARIANTS[variant].family, "input_hw": list(hw)}
     for name in ("heldout", "check"):
@@ -142,6 +168,7 @@ def train_variant(variant: str, paths: dict[str, Path], out_dir: Path, cfg: Trai
     rec["data_sha256"] = sha
     rec["machine"] = machine_info()
     save_weights(out_dir / f"{variant}.pt", variant, model, rec)
+    state.unlink(missing_ok=True)  # the weights are kept: nothing left to resume
     return rec
 
 
@@ -155,15 +182,18 @@ def trained_alike(meta: dict[str, Any], variant: str, cfg: TrainConfig) -> bool:
             and meta.get("input_hw") == list(VARIANTS[variant].input_hw))
 
 
-def _train_job(args: tuple[str, dict[str, Path], Path, TrainConfig, bool, bool]) -> dict[str, Any]:
-    variant, paths, out_dir, cfg, progress, reuse = args
+def _train_job(args: tuple[str, dict[str, Path], Path, TrainConfig, bool, bool, float | None]) -> dict[str, Any]:
+    variant, paths, out_dir, cfg, progress, reuse, deadline = args
     cpu_kernels.use(cfg.kernels)  # before this process's first torch operation (the checkpoint load below)
     ckpt = out_dir / f"{variant}.pt"
     if reuse and ckpt.is_file():
         meta = torch.load(ckpt, map_location="cpu", weights_only=True).get("meta", {})
         if trained_alike(meta, variant, cfg):
             return meta  # keep the trained checkpoint
-    return train_variant(variant, paths, out_dir, cfg, progress)
+    try:
+        return train_variant(variant, paths, out_dir, cfg, progress, resume=reuse, deadline=deadline)
+    except TrainingPaused as paused:  # returned, not raised: a pool would drop the other jobs' records
+        return {"paused": paused}
 
 
 def _cost(variant: str, cfg: TrainConfig) -> float:
@@ -320,15 +350,10 @@ class NotTheRecipe(ValueError):
     """Weights asked to be shipped that the recipe (``TRAIN_CONFIGS``) would not train."""
 
 
-def _write_atomic(path: Path, text: str) -> None:
-    tmp = path.with_name(path.name + ".tmp")
-    tmp.write_text(text)
-    os.replace(tmp, path)
-
-
 def train_all(out_dir: str | os.PathLike, variants: list[str] | None = None, ship: bool = False,
               progress: bool = True, epochs_scale: float = 1.0, jobs: int = 1,
-              reuse: bool = False, seed: int | None = None, kernels: str | None = None) -> list[dict[str, Any]]:
+              reuse: bool = False, seed: int | None = None, kernels: str | None = None,
+              time_limit_min: float | None = None) -> list[dict[str, Any]]:
     """Generate the sets, train and evaluate ``variants`` (default all) into ``out_dir``.
 
     ``jobs`` > 1 trains that many variants at once in separate single-threaded processes (each run
@@ -340,6 +365,9 @@ def train_all(out_dir: str | os.PathLike, variants: list[str] | None = None, shi
     the spread of a recipe over seeds, and ``kernels`` its CPU kernels (kernels.py); such weights
     are not the recipe's and cannot be shipped. A run on the portable kernels, and each run when
     ``jobs`` > 1, trains in a new process of its own (the kernels are chosen once per process).
+    ``reuse`` also continues trainings that were interrupted or paused. ``time_limit_min`` pauses
+    every training still running that many minutes after the start at its next epoch end, and then
+    raises ``TrainingPaused`` (the first paused variant): the same command with ``reuse`` continues.
     """
     names = variants or list(VARIANTS)
     cfgs = {}
@@ -357,7 +385,8 @@ def train_all(out_dir: str | os.PathLike, variants: list[str] | None = None, shi
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
     paths = generate_sets(out / "data", progress=progress)
-    job_args = [(v, paths, out, cfgs[v], progress, reuse) for v in names]
+    deadline = None if time_limit_min is None else time.time() + 60.0 * time_limit_min
+    job_args = [(v, paths, out, cfgs[v], progress, reuse, deadline) for v in names]
     if jobs > 1 or any(c.kernels != "native" for c in cfgs.values()):
         # longest job first (input pixels x epochs), so the short ones fill the other process
         order = sorted(range(len(job_args)), key=lambda k: -_cost(job_args[k][0], job_args[k][3]))
@@ -366,6 +395,11 @@ def train_all(out_dir: str | os.PathLike, variants: list[str] | None = None, shi
         trained = [done[order.index(k)] for k in range(len(job_args))]
     else:
         trained = [_train_job(a) for a in job_args]
+    paused = [r["paused"] for r in trained if "paused" in r]
+    for p in paused:
+        print(p, flush=True)
+    if paused:
+        raise paused[0]
     records = []
     shipped_recs = shipped_metrics()
     for v, rec in zip(names, trained, strict=True):
@@ -377,14 +411,13 @@ def train_all(out_dir: str | os.PathLike, variants: list[str] | None = None, shi
               f"check AP50 {rec['check']['ap50']:.3f} cpu {rec['cpu_ms']:.1f} ms fpga~{rec['fpga_ms_est']:.2f} ms "
               f"train {rec['train']['seconds'] / 60:.1f} min; identical to shipped weights: {rec['matches_shipped']}; "
               f"data against the shipped record: {data_verdict(rec, shipped_recs.get(v))}", flush=True)
-    _write_atomic(out / "metrics.json", json.dumps(records, indent=1))
-    _write_atomic(out / "MODEL_CARD.md", model_card(records))
+    write_text(out / "metrics.json", json.dumps(records, indent=1))
+    write_text(out / "MODEL_CARD.md", model_card(records))
     if ship:
         WEIGHTS_DIR.mkdir(exist_ok=True)
         for r in records:
-            tmp = WEIGHTS_DIR / f"{r['variant']}.pt.tmp"
-            shutil.copyfile(out / f"{r['variant']}.pt", tmp)
-            os.replace(tmp, WEIGHTS_DIR / f"{r['variant']}.pt")
+            with atomic_output(WEIGHTS_DIR / f"{r['variant']}.pt") as tmp:
+                shutil.copyfile(out / f"{r['variant']}.pt", tmp)
         merged = {r["variant"]: r for r in records}
         old = WEIGHTS_DIR / "metrics.json"
         if old.is_file():  # keep the records of variants not retrained this time
@@ -393,8 +426,8 @@ def train_all(out_dir: str | os.PathLike, variants: list[str] | None = None, shi
         # matches_shipped compares with the weights this run replaced: not a property of the shipped ones
         recs = [{k: x for k, x in merged[v].items() if k != "matches_shipped"}
                 for v in VARIANTS if v in merged]
-        _write_atomic(WEIGHTS_DIR / "metrics.json", json.dumps(recs, indent=1))
-        _write_atomic(WEIGHTS_DIR / "MODEL_CARD.md", model_card(recs))
+        write_text(WEIGHTS_DIR / "metrics.json", json.dumps(recs, indent=1))
+        write_text(WEIGHTS_DIR / "MODEL_CARD.md", model_card(recs))
     return records
 
 

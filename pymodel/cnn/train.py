@@ -27,6 +27,12 @@ its frame's mined spots with probability ``hard_negative_p``. The detector's wea
 texture that looks like a drone at one fixed spot of a frame; uniform crops meet such a spot
 rarely, mined crops every time. Off by default (the random draws of the other recipes unchanged).
 
+Resuming (``resume``): at every epoch end the whole training state (weights, optimizer moments,
+both random generators, the mined spots, the history) is written atomically to a state file, so an
+interrupted or paused run (``stop``) continues from its last finished epoch to the same weights,
+bit for bit, as a run without a break. The state is resumed only under the same key (variant,
+config, data fingerprint and, on the native kernels, the machine), otherwise the run starts over.
+
 Augmentation, drawn per sample from the seeded generator: horizontal flip (p = 0.5) and a
 brightness / contrast jitter (x' = c (x - m) + m + b, c in [0.75, 1.25], b in [-20, 20] levels),
 which widens the simulator's lighting range. Scale variety comes from the simulator's varied prey
@@ -37,7 +43,9 @@ from __future__ import annotations
 
 import math
 import time
+from collections.abc import Callable
 from dataclasses import asdict, dataclass
+from pathlib import Path
 from typing import Any
 
 import cv2
@@ -45,6 +53,7 @@ import numpy as np
 import torch
 from tqdm import tqdm
 
+from pymodel.atomic import atomic_output
 from pymodel.cnn.boxes import decode, detection_loss, encode_targets, iou_cxcywh
 from pymodel.cnn.detector import MEAN, STD
 from pymodel.cnn.kernels import use as use_kernels
@@ -57,6 +66,7 @@ from pymodel.cnn.metrics import (
     top1_stats,
 )
 from pymodel.cnn.models import STRIDE, VARIANTS, build_model
+from pymodel.errors import InputError
 
 
 @dataclass(frozen=True)
@@ -89,6 +99,56 @@ class TrainConfig:
     # the CPU kernels (kernels.py): "native" the machine's own; "portable" the same sums on any x86-64
     # CPU, 2-4x slower, and only in a process that has run no torch operation before
     kernels: str = "native"
+
+
+@dataclass(frozen=True)
+class Resume:
+    """Where ``train_model`` keeps its state at every epoch end, and the key that state must carry
+    to be resumed (what it was trained on: a state of other settings is not continued)."""
+
+    path: Path
+    key: str
+
+
+class TrainingPaused(Exception):
+    """``stop`` ended a training at an epoch end; its state is in the ``Resume`` file."""
+
+    def __init__(self, variant: str, epochs_done: int, epochs: int, path: Path):
+        self.variant, self.epochs_done, self.epochs, self.path = variant, epochs_done, epochs, path
+        super().__init__(f"{variant} paused after epoch {epochs_done} of {epochs} (state in {path})")
+
+    def __reduce__(self):  # to cross the process pool of train_all
+        return TrainingPaused, (self.variant, self.epochs_done, self.epochs, self.path)
+
+
+def _save_state(resume: Resume, epoch: int, step: int, model: torch.nn.Module, opt: torch.optim.Optimizer,
+                rng: np.random.Generator, spots: list[np.ndarray] | None, history: dict[str, Any],
+                seconds: float) -> None:
+    with atomic_output(resume.path) as tmp:
+        torch.save({"format": 1, "key": resume.key, "epoch": epoch, "step": step,
+                    "model": model.state_dict(), "opt": opt.state_dict(), "rng": rng.bit_generator.state,
+                    "torch_rng": torch.get_rng_state(),
+                    "spots": None if spots is None else [torch.from_numpy(p) for p in spots],
+                    "history": history, "seconds": seconds}, tmp)
+
+
+def _load_state(resume: Resume) -> dict[str, Any] | None:
+    """The saved state if it exists and carries ``resume.key``; None (start over) otherwise."""
+    if not resume.path.is_file():
+        return None
+    try:
+        st = torch.load(resume.path, map_location="cpu", weights_only=True)
+    except Exception as exc:  # torch raises several types for a corrupt or foreign file
+        raise InputError(str(resume.path), "", f"not a readable training state ({exc}); delete it to start "
+                                               "the training over") from exc
+    if not isinstance(st, dict) or st.get("format") != 1 or "key" not in st:
+        raise InputError(str(resume.path), "format", "not a training state of pymodel.cnn.train; delete it to "
+                                                     "start the training over")
+    if st["key"] != resume.key:
+        print(f"{resume.path}: a training state of other settings, data or machine; training starts over",
+              flush=True)
+        return None
+    return st
 
 
 def seed_everything(seed: int, threads: int, kernels: str = "native") -> None:
@@ -230,10 +290,14 @@ def mine_false_alarms(model: torch.nn.Module, images: np.ndarray, boxes: list[np
 
 
 def train_model(variant: str, images: np.ndarray, boxes: list[np.ndarray], cfg: TrainConfig,
-                progress: bool = True) -> tuple[torch.nn.Module, dict[str, Any]]:
+                progress: bool = True, resume: Resume | None = None,
+                stop: Callable[[int], bool] | None = None) -> tuple[torch.nn.Module, dict[str, Any]]:
     """Train ``variant`` on images already at its input size with boxes in input pixels.
 
-    Returns the model (in eval mode) and a history (loss per epoch, wall time, steps).
+    Returns the model (in eval mode) and a history (loss per epoch, wall time, steps). With
+    ``resume`` the state is saved at every epoch end and a saved state of the same key is continued;
+    ``stop(epochs_done)``, asked after each saved epoch but the last, raises ``TrainingPaused`` when
+    it returns True. The caller removes the state file once it has kept the weights.
     """
     spec = VARIANTS[variant]
     if images.shape[1:3] != spec.input_hw:
@@ -254,10 +318,19 @@ def train_model(variant: str, images: np.ndarray, boxes: list[np.ndarray], cfg: 
     grid = (crop[0] // STRIDE, crop[1] // STRIDE)
     history: dict[str, Any] = {"epoch_loss": [], "steps": total, "images_seen": total * cfg.batch_size}
     t0 = time.perf_counter()
-    step = 0
-    bar = tqdm(total=total, desc=f"train {variant}", unit="step", disable=not progress)
+    step, first_epoch, seconds_before = 0, 0, 0.0
     spots: list[np.ndarray] | None = None
-    for epoch in range(cfg.epochs):
+    saved = _load_state(resume) if resume is not None else None
+    if saved is not None:
+        model.load_state_dict(saved["model"])
+        opt.load_state_dict(saved["opt"])
+        rng.bit_generator.state = saved["rng"]
+        torch.set_rng_state(saved["torch_rng"])
+        spots = None if saved["spots"] is None else [t.numpy() for t in saved["spots"]]
+        history, step, first_epoch, seconds_before = saved["history"], saved["step"], saved["epoch"], saved["seconds"]
+        print(f"train {variant}: resuming after epoch {first_epoch} of {cfg.epochs} ({resume.path})", flush=True)
+    bar = tqdm(total=total, initial=step, desc=f"train {variant}", unit="step", disable=not progress)
+    for epoch in range(first_epoch, cfg.epochs):
         if cfg.hard_negative_p > 0 and epoch > 0 and epoch % cfg.mine_every == 0:
             bar.set_description(f"train {variant} (mining)")
             spots = mine_false_alarms(model, images, boxes, cfg)
@@ -282,8 +355,14 @@ def train_model(variant: str, images: np.ndarray, boxes: list[np.ndarray], cfg: 
             bar.update(1)
             bar.set_postfix(loss=f"{np.mean(losses[-20:]):.3f}", **{k: f"{v:.2f}" for k, v in parts.items()})
         history["epoch_loss"].append(float(np.mean(losses)))
+        if resume is not None:
+            _save_state(resume, epoch + 1, step, model, opt, rng, spots, history,
+                        seconds_before + time.perf_counter() - t0)
+            if stop is not None and epoch + 1 < cfg.epochs and stop(epoch + 1):
+                bar.close()
+                raise TrainingPaused(variant, epoch + 1, cfg.epochs, resume.path)
     bar.close()
-    history["train_seconds"] = time.perf_counter() - t0
+    history["train_seconds"] = seconds_before + time.perf_counter() - t0
     history["config"] = asdict(cfg)
     return model.eval(), history
 
