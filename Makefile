@@ -92,8 +92,10 @@ vitis: setup ## Vitis HLS flow (needs vitis_hls on PATH; untested here)
 vivado: setup ## Vivado implementation flow (needs vivado on PATH; untested here)
 	bash scripts/vivado/run_vivado.sh
 
+# --reuse: like make, keep what is done (checkpoints of the same recipe and sets) and continue an
+# interrupted training from its last epoch; remove build/cnn/*.pt to train again from scratch
 train-cnn: setup ## generate a dataset with the simulator, train and evaluate the CNN detectors
-	$(PY) -m pymodel cnn train-all --out $(BUILD)/cnn --jobs 2
+	$(PY) -m pymodel cnn train-all --out $(BUILD)/cnn --jobs 2 --reuse
 
 clean: ## remove build outputs (keeps the venv)
 	rm -rf $(BUILD)/sim $(BUILD)/vectors $(BUILD)/synth $(BUILD)/hls $(BUILD)/verif rtl/generated hls_cpp/generated
