@@ -392,6 +392,8 @@ def train_all(out_dir: str | os.PathLike, variants: list[str] | None = None, shi
         order = sorted(range(len(job_args)), key=lambda k: -_cost(job_args[k][0], job_args[k][3]))
         with mp.get_context("spawn").Pool(min(jobs, len(job_args)), maxtasksperchild=1) as pool:
             done = pool.map(_train_job, [job_args[k] for k in order], chunksize=1)
+            pool.close()  # and join: the exit's terminate() alone can leave a semaphore to the resource tracker
+            pool.join()
         trained = [done[order.index(k)] for k in range(len(job_args))]
     else:
         trained = [_train_job(a) for a in job_args]
