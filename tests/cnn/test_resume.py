@@ -81,8 +81,9 @@ def test_a_paused_training_on_the_portable_kernels_ends_with_the_weights_of_one_
 def test_a_state_of_other_settings_is_not_continued(tmp_path, capsys):
     imgs, boxes = squares(24, 6)
     path = tmp_path / "state.pt"
-    with pytest.raises(TrainingPaused):
-        train_model(VARIANT, imgs, boxes, CFG, progress=False, resume=Resume(path, "a"), stop=lambda d: True)
+    with pytest.raises(TrainingPaused):  # a state of another seed: continued, it would give other weights
+        train_model(VARIANT, imgs, boxes, replace(CFG, seed=6), progress=False, resume=Resume(path, "a"),
+                    stop=lambda d: True)
     other, _ = train_model(VARIANT, imgs, boxes, CFG, progress=False, resume=Resume(path, "b"))
     assert "training starts over" in capsys.readouterr().out
     whole, _ = train_model(VARIANT, imgs, boxes, CFG, progress=False)
